@@ -1,0 +1,58 @@
+//! A finished calibration: coefficients, their uncertainty, and how the fit went.
+
+use crate::coefficients::{COUNT, Coefficients, Model, NAMES};
+use std::collections::BTreeMap;
+
+/// How a calibration was obtained (the `fit` object of the calibration file, SPEC §9).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitSummary {
+    /// The method: lm, turntable, nafsa, oafsa, safsa or nafsa-joint.
+    pub method: String,
+    /// Number of positions m.
+    pub positions: usize,
+    /// σ of SPEC §3 at the solution (g²).
+    pub sigma: f64,
+    /// RMS over positions of |Â_j| − 1 (g).
+    pub residual_rms_g: f64,
+    /// Objective evaluations over all runs.
+    pub evaluations: u64,
+    /// The seed of a random method.
+    pub seed: Option<u64>,
+    /// Number of runs averaged.
+    pub runs: usize,
+    /// Termination reason → number of runs it ended.
+    pub stopped_by: BTreeMap<String, usize>,
+}
+
+/// A calibration: what the calibration file holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Calibration {
+    /// The parameterization the fit used.
+    pub model: Model,
+    /// Local gravity (m/s²) that one g stands for.
+    pub g_local: f64,
+    /// The sensor's raw unit ("pulse", "count", "m/s^2", …).
+    pub output_unit: String,
+    /// All 15 coefficients.
+    pub coefficients: Coefficients,
+    /// 1σ of each coefficient; None for fixed or unobservable ones.
+    pub std: [Option<f64>; COUNT],
+    /// Canonical indices of the coefficients the model held fixed.
+    pub fixed: Vec<usize>,
+    /// Canonical indices of coefficients whose 1σ exceeds their magnitude.
+    pub not_identifiable: Vec<usize>,
+    /// How the fit went.
+    pub fit: FitSummary,
+}
+
+impl Calibration {
+    /// Names of the fixed coefficients.
+    pub fn fixed_names(&self) -> Vec<&'static str> {
+        self.fixed.iter().map(|&k| NAMES[k]).collect()
+    }
+
+    /// Names of the coefficients that are not identifiable.
+    pub fn not_identifiable_names(&self) -> Vec<&'static str> {
+        self.not_identifiable.iter().map(|&k| NAMES[k]).collect()
+    }
+}

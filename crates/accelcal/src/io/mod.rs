@@ -1,0 +1,11 @@
+//! Files: tables of readings, positions files, calibration files, and safe writing.
+
+pub mod calibration_file;
+pub mod positions_file;
+pub mod table;
+pub mod write;
+
+pub use calibration_file::{read_calibration, to_json};
+pub use positions_file::{read_positions, write_positions};
+pub use table::{Format, Table};
+pub use write::write_new;

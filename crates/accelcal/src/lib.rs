@@ -1,0 +1,22 @@
+//! accelcal: calibration of triaxial accelerometers from static positions, without a
+//! turntable (Gao, Guan & Wang 2015, with the corrections of SPEC.md).
+//!
+//! Data flows one way: readings → [`positions`] → identification ([`solve`]) →
+//! [`calibration::Calibration`] → use ([`model::Inverse`]).
+
+pub mod calibration;
+pub mod coefficients;
+pub mod error;
+pub mod gauge;
+pub mod io;
+pub mod model;
+pub mod positions;
+pub mod residual;
+pub mod schedule;
+pub mod simulate;
+pub mod solve;
+
+pub use calibration::{Calibration, FitSummary};
+pub use coefficients::{Category, Coefficients, Model};
+pub use error::{Error, Result};
+pub use positions::{Position, Positions};

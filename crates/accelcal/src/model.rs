@@ -1,0 +1,147 @@
+//! The static error model (SPEC §2, eq. 15) and its inverse.
+
+use crate::coefficients::Coefficients;
+use nalgebra::{Matrix3, Vector3};
+
+/// Raw output N (sensor units) of a sensor with coefficients `c` under specific force `a` (g):
+/// N_i = K_i·((E·A)_i + A0_i) + K2_i·A_i².
+pub fn forward(c: &Coefficients, a: &Vector3<f64>) -> Vector3<f64> {
+    c.linear_matrix() * a + c.k().component_mul(&c.a0()) + c.k2().component_mul(&a.map(|v| v * v))
+}
+
+/// Why a reading could not be calibrated.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum InverseError {
+    /// M = diag(K)·E is singular or not finite: these coefficients cannot calibrate anything.
+    #[error("the linear part diag(K)·E of the coefficients is singular or not finite")]
+    Singular,
+    /// The fixed-point/Newton iteration did not reach 1e-15 g in 8 steps.
+    #[error("the inverse model did not converge for raw reading {0:?}")]
+    NoConvergence([f64; 3]),
+}
+
+/// Steps the inverse may take before it gives up (SPEC §2).
+const MAX_STEPS: usize = 8;
+/// Above this contraction factor estimate the plain fixed point is too slow; Newton is used.
+const NEWTON_ABOVE: f64 = 0.1;
+/// Convergence threshold on the change of Â between steps (g).
+const TOLERANCE: f64 = 1e-15;
+
+/// The inverse of one coefficient set, prepared once (M⁻¹ and the bias term) and applied to
+/// many readings without allocation.
+#[derive(Clone, Copy, Debug)]
+pub struct Inverse {
+    m: Matrix3<f64>,
+    m_inv: Matrix3<f64>,
+    bias: Vector3<f64>,
+    k2: Vector3<f64>,
+    newton: bool,
+}
+
+impl Inverse {
+    /// Prepares the inverse of `c`.
+    pub fn new(c: &Coefficients) -> Result<Self, InverseError> {
+        let m = c.linear_matrix();
+        let m_inv = m.try_inverse().ok_or(InverseError::Singular)?;
+        if !m_inv.iter().all(|v| v.is_finite()) || !c.is_finite() {
+            return Err(InverseError::Singular);
+        }
+        let k = c.k();
+        let k2 = c.k2();
+        let ratio = (0..3).map(|i| (k2[i] / k[i]).abs()).fold(0.0_f64, f64::max);
+        Ok(Inverse {
+            m,
+            m_inv,
+            bias: k.component_mul(&c.a0()),
+            k2,
+            newton: 2.0 * ratio > NEWTON_ABOVE,
+        })
+    }
+
+    /// M = diag(K)·E.
+    pub fn linear_matrix(&self) -> &Matrix3<f64> {
+        &self.m
+    }
+
+    /// ∂F/∂A at `a`: M + 2·diag(K2⊙A), the Jacobian of the forward model.
+    pub fn jacobian_at(&self, a: &Vector3<f64>) -> Matrix3<f64> {
+        self.m + Matrix3::from_diagonal(&(2.0 * self.k2.component_mul(a)))
+    }
+
+    /// Specific force Â (g) that produces the raw reading `n`.
+    pub fn apply(&self, n: &Vector3<f64>) -> Result<Vector3<f64>, InverseError> {
+        let linear = n - self.bias;
+        let mut a = self.m_inv * linear;
+        for _ in 0..MAX_STEPS {
+            let next = if self.newton {
+                let f = self.m * a + self.k2.component_mul(&a.component_mul(&a)) - linear;
+                let j = self.jacobian_at(&a);
+                match j.try_inverse() {
+                    Some(j_inv) => a - j_inv * f,
+                    None => break,
+                }
+            } else {
+                self.m_inv * (linear - self.k2.component_mul(&a.component_mul(&a)))
+            };
+            let change = (next - a).amax();
+            a = next;
+            if change <= TOLERANCE * a.amax().max(1.0) {
+                return Ok(a);
+            }
+            if !change.is_finite() {
+                break;
+            }
+        }
+        Err(InverseError::NoConvergence([n.x, n.y, n.z]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coefficients::TABLE2;
+
+    #[test]
+    fn inverse_undoes_forward_to_1e14_g() {
+        for a in [
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(0.6, -0.48, 0.64),
+            Vector3::new(-1.0, 0.0, 0.0),
+            Vector3::new(2.5, -3.0, 1.5),
+        ] {
+            let n = forward(&TABLE2, &a);
+            let back = Inverse::new(&TABLE2).unwrap().apply(&n).unwrap();
+            assert!((back - a).amax() < 1e-14, "{a:?} -> {back:?}");
+        }
+    }
+
+    #[test]
+    fn strong_nonlinearity_switches_to_newton_and_still_inverts() {
+        let mut c = TABLE2;
+        c.0[12] = 200.0; // K2x/Kx ≈ 0.28: the plain fixed point would crawl or diverge
+        let inv = Inverse::new(&c).unwrap();
+        assert!(inv.newton);
+        let a = Vector3::new(0.7, 0.1, -0.7);
+        let back = inv.apply(&forward(&c, &a)).unwrap();
+        assert!((back - a).amax() < 1e-13);
+    }
+
+    #[test]
+    fn singular_coefficients_are_an_error_not_nan() {
+        let mut c = TABLE2;
+        c.0[1] = 0.0;
+        assert_eq!(Inverse::new(&c).unwrap_err(), InverseError::Singular);
+        c = TABLE2;
+        c.0[12] = f64::NAN;
+        assert!(Inverse::new(&c).is_err());
+    }
+
+    #[test]
+    fn a_reading_with_no_real_inverse_is_an_error() {
+        // With K2x = -K/2 the x-axis output peaks at A = 1 g; a larger reading has no solution.
+        let mut c = Coefficients::ideal(1.0);
+        c.0[12] = -0.5;
+        let inv = Inverse::new(&c).unwrap();
+        assert!(inv.apply(&Vector3::new(5.0, 0.0, 0.0)).is_err());
+    }
+}

@@ -1,0 +1,85 @@
+//! Solvers: Levenberg–Marquardt on the gravity norm, and the conventional turntable
+//! calibration when orientations are known (SPEC §5.4).
+
+pub mod lm;
+pub mod turntable;
+
+use crate::coefficients::{A0, COUNT, Coefficients, K};
+use crate::error::{Error, Result};
+use crate::model::Inverse;
+use nalgebra::Vector3;
+
+/// The data-derived start of SPEC §5.4: per axis K_i = (max − min)/2 and
+/// A0_i = (max + min)/(2·K_i), from the ±1 g extremes; E = 0. The quadratic terms (and any
+/// other coefficient the start does not set) come from `base`, normally zero.
+pub fn data_start(readings: &[Vector3<f64>], base: &Coefficients) -> Result<Coefficients> {
+    let mut c = *base;
+    for e in 6..12 {
+        c.0[e] = 0.0;
+    }
+    for axis in 0..3 {
+        let (lo, hi) = readings
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), n| {
+                (lo.min(n[axis]), hi.max(n[axis]))
+            });
+        let k = (hi - lo) / 2.0;
+        if !(k > 0.0) || !k.is_finite() {
+            return Err(Error::Data(format!(
+                "axis {} never changes over the positions: no scale factor can be estimated",
+                ["x", "y", "z"][axis]
+            )));
+        }
+        c.0[K + axis] = k;
+        c.0[A0 + axis] = (hi + lo) / (2.0 * k);
+    }
+    Ok(c)
+}
+
+/// An error unless there are at least p + 3 positions for p free coefficients (SPEC §4).
+pub fn check_count(m: usize, p: usize) -> Result<()> {
+    if m < p + 3 {
+        return Err(Error::Data(format!(
+            "{m} positions are too few for {p} free coefficients: at least {} are needed \
+             (p + 3, so that the residuals estimate the noise)",
+            p + 3
+        )));
+    }
+    Ok(())
+}
+
+/// σ (g², SPEC §3) and the RMS of |Â_j| − 1 (g) of `readings` calibrated with `c`.
+pub fn fit_quality(c: &Coefficients, readings: &[Vector3<f64>]) -> Result<(f64, f64)> {
+    let inv = Inverse::new(c)?;
+    let (mut sum_delta, mut sum_norm) = (0.0, 0.0);
+    for n in readings {
+        let a = inv.apply(n)?;
+        sum_delta += (a.norm_squared() - 1.0).powi(2);
+        sum_norm += (a.norm() - 1.0).powi(2);
+    }
+    let m = readings.len() as f64;
+    Ok(((sum_delta / (m - 1.0)).sqrt(), (sum_norm / m).sqrt()))
+}
+
+/// Overwrites the coefficients of `target` at `free` with `values`.
+pub fn set_free(target: &mut Coefficients, free: &[usize], values: &[f64]) {
+    for (&k, &v) in free.iter().zip(values) {
+        target.0[k] = v;
+    }
+}
+
+/// The values of `c` at `free`.
+pub fn get_free(c: &Coefficients, free: &[usize]) -> Vec<f64> {
+    free.iter().map(|&k| c.0[k]).collect()
+}
+
+/// An error unless every coefficient and every given standard deviation is finite.
+pub fn check_finite(c: &Coefficients, what: &str) -> Result<()> {
+    if let Some(k) = (0..COUNT).find(|&k| !c.0[k].is_finite()) {
+        return Err(Error::Computation(format!(
+            "{what} produced a non-finite {}",
+            crate::coefficients::NAMES[k]
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,1 @@
+//! Artificial fish swarm optimizers.
