@@ -15,6 +15,7 @@ pub mod residual;
 pub mod schedule;
 pub mod simulate;
 pub mod solve;
+pub mod strategy;
 
 pub use calibration::{Calibration, FitSummary};
 pub use coefficients::{Category, Coefficients, Model};

@@ -1,0 +1,3 @@
+//! Identification strategies: how solvers are combined into a calibration.
+
+pub mod direct;

@@ -1,0 +1,5 @@
+//! One module per subcommand.
+
+pub mod apply;
+pub mod calibrate;
+pub mod simulate;
