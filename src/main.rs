@@ -24,6 +24,8 @@ enum Command {
     Calibrate(cmd::calibrate::Args),
     /// Apply a calibration to readings: calibrated specific force in m/s².
     Apply(cmd::apply::Args),
+    /// Verify a calibration on positions with known orientations (24-position test).
+    Verify(cmd::verify::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
         Command::Apply(a) => cmd::apply::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

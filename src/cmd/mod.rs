@@ -3,3 +3,4 @@
 pub mod apply;
 pub mod calibrate;
 pub mod simulate;
+pub mod verify;

@@ -16,6 +16,7 @@ pub mod schedule;
 pub mod simulate;
 pub mod solve;
 pub mod strategy;
+pub mod verify;
 
 pub use calibration::{Calibration, FitSummary};
 pub use coefficients::{Category, Coefficients, Model};

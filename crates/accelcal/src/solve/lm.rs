@@ -146,14 +146,6 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
     let start = data_start(&readings, &base)?;
     let free = solve_model.free();
 
-    let start_info = information_at(&start, &readings, free, None)?;
-    if start_info.is_rank_deficient() {
-        return Err(Error::RankDeficient {
-            names: start_info.unobservable_names(),
-            ratio: start_info.ratio,
-        });
-    }
-
     let problem = NormProblem {
         readings: &readings,
         weights: weights(positions, &start)?,
@@ -162,6 +154,14 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
     };
     let (problem, report) = LevenbergMarquardt::new().minimize(problem);
     if !report.termination.was_successful() {
+        // Degenerate positions are the usual cause: name the coefficients they cannot fix.
+        let start_info = information_at(&start, &readings, free, None)?;
+        if start_info.is_rank_deficient() {
+            return Err(Error::RankDeficient {
+                names: start_info.unobservable_names(),
+                ratio: start_info.ratio,
+            });
+        }
         return Err(Error::Computation(format!(
             "Levenberg–Marquardt did not converge: {:?}",
             report.termination

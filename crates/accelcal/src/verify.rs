@@ -1,0 +1,139 @@
+//! The 24-position verification (§7.1, Tables 5–7): calibrated specific force against the
+//! known orientations, error per axis and position in mg, and its statistics. A gauge-fixed
+//! calibration lives in a frame rotated from the turntable's; that rotation is estimated
+//! (Wahba's problem) and the errors are shown with and without it.
+
+use crate::coefficients::Coefficients;
+use crate::error::{Error, Result};
+use crate::model::Inverse;
+use crate::positions::Positions;
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// One verified position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VerifiedPosition {
+    /// Theoretical specific force (m/s²).
+    pub theoretical: Vector3<f64>,
+    /// Calculated specific force (m/s²), in the calibrated frame (after the alignment when
+    /// one is applied).
+    pub calculated: Vector3<f64>,
+    /// calculated − theoretical (mg).
+    pub error_mg: Vector3<f64>,
+}
+
+/// Mean and sample standard deviation (n − 1) per axis of the errors (mg).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorStats {
+    /// Mean error per axis (mg).
+    pub mean_mg: Vector3<f64>,
+    /// Standard deviation per axis (mg).
+    pub std_mg: Vector3<f64>,
+}
+
+impl ErrorStats {
+    /// The statistics of `errors`.
+    pub fn of(errors: impl Iterator<Item = Vector3<f64>> + Clone) -> ErrorStats {
+        let n = errors.clone().count() as f64;
+        let mean = errors.clone().fold(Vector3::zeros(), |s, e| s + e) / n;
+        let var = errors.fold(Vector3::zeros(), |s, e| s + (e - mean).map(|v| v * v)) / (n - 1.0);
+        ErrorStats {
+            mean_mg: mean,
+            std_mg: var.map(f64::sqrt),
+        }
+    }
+}
+
+/// A verification.
+#[derive(Clone, Debug)]
+pub struct Verification {
+    /// Per position, with the alignment applied when `aligned`.
+    pub positions: Vec<VerifiedPosition>,
+    /// Statistics of `positions`.
+    pub stats: ErrorStats,
+    /// Statistics without the alignment.
+    pub unaligned: ErrorStats,
+    /// The rotation from the calibrated to the known frame, as estimated (Wahba).
+    pub rotation: Matrix3<f64>,
+    /// Its angle (arcsec).
+    pub rotation_arcsec: f64,
+    /// Whether `positions` are aligned.
+    pub aligned: bool,
+}
+
+/// The rotation R minimizing Σ_j |u_j − R·v_j|² (Wahba's problem, by SVD).
+pub fn wahba(u: &[Vector3<f64>], v: &[Vector3<f64>]) -> Matrix3<f64> {
+    let b: Matrix3<f64> = u.iter().zip(v).map(|(u, v)| u * v.transpose()).sum();
+    let svd = b.svd(true, true);
+    let (uu, vt) = (svd.u.expect("U"), svd.v_t.expect("Vᵀ"));
+    let d = (uu * vt).determinant().signum();
+    uu * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * vt
+}
+
+/// Verifies coefficients `c` on `positions` (which need known orientations), with one g =
+/// `g_local` m/s². With `align`, the calibrated vectors are first rotated into the known frame
+/// by the Wahba rotation (for gauge-fixed calibrations).
+pub fn verify(
+    c: &Coefficients,
+    positions: &Positions,
+    g_local: f64,
+    align: bool,
+) -> Result<Verification> {
+    let known = positions.known().ok_or_else(|| {
+        Error::Data(
+            "verification needs the known orientation (columns ux, uy, uz) of every position"
+                .into(),
+        )
+    })?;
+    if known.len() < 2 {
+        return Err(Error::Data(
+            "verification needs at least two positions".into(),
+        ));
+    }
+    let inv = Inverse::new(c)?;
+    let calibrated: Vec<Vector3<f64>> = positions
+        .items
+        .iter()
+        .map(|p| inv.apply(&p.n))
+        .collect::<std::result::Result<_, _>>()?;
+    let rotation = wahba(&known, &calibrated);
+    let rotation_arcsec = Rotation3::from_matrix_unchecked(rotation)
+        .angle()
+        .to_degrees()
+        * 3600.0;
+    let error_mg = |a: &Vector3<f64>, k: &Vector3<f64>| (a - k) * 1e3;
+    let unaligned = ErrorStats::of(calibrated.iter().zip(&known).map(|(a, k)| error_mg(a, k)));
+    let positions: Vec<VerifiedPosition> = calibrated
+        .iter()
+        .zip(&known)
+        .map(|(a, k)| {
+            let a = if align { rotation * a } else { *a };
+            VerifiedPosition {
+                theoretical: k * g_local,
+                calculated: a * g_local,
+                error_mg: error_mg(&a, k),
+            }
+        })
+        .collect();
+    let stats = ErrorStats::of(positions.iter().map(|p| p.error_mg));
+    Ok(Verification {
+        positions,
+        stats,
+        unaligned,
+        rotation,
+        rotation_arcsec,
+        aligned: align,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wahba_recovers_a_known_rotation() {
+        let r = Rotation3::from_euler_angles(1e-3, -2e-3, 0.5e-3).into_inner();
+        let v: Vec<_> = crate::schedule::paper24();
+        let u: Vec<_> = v.iter().map(|x| r * x).collect();
+        assert!((wahba(&u, &v) - r).amax() < 1e-15);
+    }
+}
