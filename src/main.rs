@@ -3,7 +3,10 @@
 //! Exit codes: 0 success, 1 the computation failed, 2 bad usage or bad input.
 
 mod cmd;
+mod navigation;
 mod output;
+mod plot;
+mod report;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,23 +21,32 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper's experiments end to end (report, results.json, figures).
+    Reproduce(cmd::reproduce::Args),
     /// Simulate static positions of a sensor with known coefficients.
     Simulate(cmd::simulate::Args),
     /// Identify the error coefficients from a positions file or a raw log.
     Calibrate(cmd::calibrate::Args),
     /// Apply a calibration to readings: calibrated specific force in m/s².
     Apply(cmd::apply::Args),
+    /// Export a calibration for imu_tk (.calib) or Kalibr (YAML).
+    Export(cmd::export::Args),
     /// Verify a calibration on positions with known orientations (24-position test).
     Verify(cmd::verify::Args),
+    /// Static navigation test (24 h) with perfect or calibrated accelerometers.
+    Navigate(cmd::navigate::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
         Command::Apply(a) => cmd::apply::run(a),
+        Command::Export(a) => cmd::export::run(a),
         Command::Verify(a) => cmd::verify::run(a),
+        Command::Navigate(a) => cmd::navigate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

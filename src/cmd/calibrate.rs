@@ -18,9 +18,10 @@ pub enum Method {
 /// Options of `accelcal calibrate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A positions file (CSV with ax,ay,az and optionally sx,sy,sz and ux,uy,uz).
+    /// A positions file (CSV with ax,ay,az and optionally sx,sy,sz and ux,uy,uz) or a raw log
+    /// (headerless text, or CSV with a t column, or any file with the log options below).
     input: PathBuf,
-    /// The coefficients to fit (default gauge12, paper15 for turntable).
+    /// The coefficients to fit (default gauge12, paper15 for turntable, gauge9 for logs).
     #[arg(long)]
     model: Option<Model>,
     /// Identification method.
@@ -41,6 +42,9 @@ pub struct Args {
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
+    /// Options for raw logs.
+    #[command(flatten)]
+    log: LogOptions,
 }
 
 /// Runs `accelcal calibrate`.
@@ -53,6 +57,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     if a.out.exists() && !a.force {
         return Err(accelcal::Error::Exists(a.out.clone()).into());
+    }
+    if a.log.is_log(&a.input)? {
+        return calibrate_log(&a);
     }
     let positions = read_positions(&a.input)?;
     let units = Units {
@@ -92,7 +99,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 /// A table of the coefficients with their 1σ, for people.
-fn print_summary(cal: &accelcal::Calibration) {
+pub(crate) fn print_summary(cal: &accelcal::Calibration) {
     println!(
         "{} fit of {} on {} positions: σ = {:.3e} g², RMS(|a|-1) = {:.3e} g",
         cal.fit.method, cal.model, cal.fit.positions, cal.fit.sigma, cal.fit.residual_rms_g
@@ -111,4 +118,186 @@ fn print_summary(cal: &accelcal::Calibration) {
             NAMES[k], cal.coefficients.0[k], std, note
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Raw logs (issue 7): detect the static intervals, then LM weighted by their standard errors.
+
+/// Options of `accelcal calibrate` for raw logs.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LogOptions {
+    /// Layout of a log: csv (with a header) or text (whitespace, no header).
+    #[arg(long)]
+    format: Option<accelcal::io::Format>,
+    /// Names for the log's columns in order (`-` skips one), e.g. t,ax,ay,az,wx,wy,wz.
+    #[arg(long, value_delimiter = ',')]
+    columns: Vec<String>,
+    /// Sampling rate in Hz, for a log without a time column.
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Length in seconds of the initial rest whose noise is the detector's reference
+    /// (default: the 25th percentile of the whole log).
+    #[arg(long = "init-static")]
+    init_static: Option<f64>,
+    /// Draw |a| − g of every interval before and after calibration into this SVG file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Print one line per static interval.
+    #[arg(long)]
+    verbose: bool,
+}
+
+impl LogOptions {
+    /// The reading options of the library.
+    pub fn log_format(&self) -> accelcal::io::log::LogFormat {
+        accelcal::io::log::LogFormat {
+            format: self.format,
+            columns: self.columns.clone(),
+            rate: self.rate,
+        }
+    }
+
+    /// True when `input` is to be read as a raw log: any log option is given, or the file has
+    /// no header, or its header has a time column `t`.
+    fn is_log(&self, input: &std::path::Path) -> anyhow::Result<bool> {
+        if self.format.is_some()
+            || !self.columns.is_empty()
+            || self.rate.is_some()
+            || self.init_static.is_some()
+            || self.plot.is_some()
+            || self.verbose
+        {
+            return Ok(true);
+        }
+        let table = accelcal::io::Table::read(input, accelcal::io::Format::Auto)?;
+        let headerless = table.columns.iter().all(|c| c.parse::<usize>().is_ok());
+        Ok(headerless || table.has("t"))
+    }
+}
+
+/// True when `unit` names m/s² (so raw readings are already accelerations).
+pub(crate) fn is_ms2(unit: &str) -> bool {
+    matches!(unit, "m/s^2" | "m/s2" | "m/s²")
+}
+
+/// |N|·g/K̄ − g (m/s²) of raw readings "before calibration": the raw norm itself when the unit
+/// is m/s², else scaled by the mean of the data-derived scale factors (SPEC §5.4's start).
+pub(crate) fn raw_norm_errors(
+    readings: &[nalgebra::Vector3<f64>],
+    units: &Units,
+) -> anyhow::Result<Vec<f64>> {
+    let scale = if is_ms2(&units.output_unit) {
+        units.g_local
+    } else {
+        let start = accelcal::solve::data_start(readings, &Coefficients([0.0; COUNT]))?;
+        start.k().mean()
+    };
+    Ok(readings
+        .iter()
+        .map(|n| (n.norm() / scale - 1.0) * units.g_local)
+        .collect())
+}
+
+/// `accelcal calibrate LOG`: detection, the automatic threshold and the weighted LM fit.
+fn calibrate_log(a: &Args) -> anyhow::Result<()> {
+    use accelcal::detect::{DetectOptions, calibrate_log};
+    if !matches!(a.method, Method::Lm) {
+        return usage(
+            "a raw log is calibrated with --method lm: the turntable method needs known \
+             orientations (a positions file with ux,uy,uz)",
+        );
+    }
+    if let Some(s) = a.log.init_static
+        && !(s > 0.0 && s.is_finite())
+    {
+        return usage(format!(
+            "--init-static must be a positive number of seconds, not {s}"
+        ));
+    }
+    let log = accelcal::io::log::read_log(&a.input, &a.log.log_format())?;
+    let units = Units {
+        output_unit: a.unit.clone(),
+        g_local: a.g_local,
+    };
+    let opts = DetectOptions {
+        init_static_s: a.log.init_static,
+        ..DetectOptions::default()
+    };
+    let model = a.model.unwrap_or(Model::Gauge9);
+    let got = calibrate_log(&log, &opts, model, &Coefficients([0.0; COUNT]), &units)?;
+    for w in &got.warnings {
+        warn(w);
+    }
+    let cal = &got.outcome.calibration;
+    if !cal.not_identifiable.is_empty() {
+        warn(&format!(
+            "not identifiable from this data (1σ larger than the value): {}",
+            cal.not_identifiable_names().join(", ")
+        ));
+    }
+    let readings: Vec<_> = got.intervals.iter().map(|i| i.mean).collect();
+    let before = raw_norm_errors(&readings, &units)?;
+    let inv = accelcal::model::Inverse::new(&cal.coefficients)?;
+    let after: Vec<f64> = readings
+        .iter()
+        .map(|n| inv.apply(n).map(|a| (a.norm() - 1.0) * units.g_local))
+        .collect::<Result<_, _>>()?;
+    if a.log.verbose {
+        eprintln!(
+            "accelcal: {} static intervals at k = {} (ς_ref = {:.3e}{}); |a| − g in m/s²:",
+            got.intervals.len(),
+            got.k,
+            got.reference,
+            got.gyro_reference
+                .map_or(String::new(), |g| format!(", gyroscope {g:.3e}"))
+        );
+        for (j, iv) in got.intervals.iter().enumerate() {
+            eprintln!(
+                "  {:>3} {:>9.3}–{:<9.3} s {:>6} samples  mean ({:+.6}, {:+.6}, {:+.6}) ± \
+                 ({:.1e}, {:.1e}, {:.1e})  before {:+.5}  after {:+.6}",
+                j + 1,
+                iv.t_start,
+                iv.t_end,
+                iv.len(),
+                iv.mean.x,
+                iv.mean.y,
+                iv.mean.z,
+                iv.se.x,
+                iv.se.y,
+                iv.se.z,
+                before[j],
+                after[j]
+            );
+        }
+        for t in &got.trials {
+            eprintln!(
+                "  k = {:>4}: {:>3} intervals, cost {}{}",
+                t.k,
+                t.intervals,
+                t.cost.map_or("-".into(), |c| format!("{c:.4e}")),
+                t.note.as_ref().map_or(String::new(), |n| format!(" ({n})"))
+            );
+        }
+    }
+    let text = serde_json::to_string_pretty(&to_json(cal))? + "\n";
+    if let Some(plot) = &a.log.plot {
+        let svg = super::plot_intervals::render(&got.intervals, &before, &after, units.g_local)?;
+        write_file(plot, &svg, a.force)?;
+    }
+    write_file(&a.out, &text, a.force)?;
+    if a.json {
+        print!("{text}");
+    } else {
+        print_summary(cal);
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        println!(
+            "  {} static intervals (k = {}): RMS of |a| − g {:.4e} m/s² before, {:.4e} after",
+            got.intervals.len(),
+            got.k,
+            rms(&before),
+            rms(&after)
+        );
+    }
+    eprintln!("accelcal: calibration written to {}", a.out.display());
+    Ok(())
 }

@@ -2,5 +2,9 @@
 
 pub mod apply;
 pub mod calibrate;
+pub mod export;
+pub mod navigate;
+pub mod plot_intervals;
+pub mod reproduce;
 pub mod simulate;
 pub mod verify;

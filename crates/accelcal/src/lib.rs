@@ -6,6 +6,7 @@
 
 pub mod calibration;
 pub mod coefficients;
+pub mod detect;
 pub mod error;
 pub mod gauge;
 pub mod io;
@@ -14,6 +15,7 @@ pub mod positions;
 pub mod residual;
 pub mod schedule;
 pub mod simulate;
+pub mod simulate_log;
 pub mod solve;
 pub mod strategy;
 pub mod verify;

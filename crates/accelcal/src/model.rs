@@ -35,6 +35,8 @@ pub struct Inverse {
     m_inv: Matrix3<f64>,
     bias: Vector3<f64>,
     k2: Vector3<f64>,
+    /// ‖M⁻¹·diag(2·K2)‖∞: times |A|∞ it bounds the fixed point's contraction factor.
+    contraction: f64,
     newton: bool,
 }
 
@@ -49,11 +51,16 @@ impl Inverse {
         let k = c.k();
         let k2 = c.k2();
         let ratio = (0..3).map(|i| (k2[i] / k[i]).abs()).fold(0.0_f64, f64::max);
+        let contraction = (m_inv * Matrix3::from_diagonal(&(2.0 * k2)))
+            .row_iter()
+            .map(|r| r.abs().sum())
+            .fold(0.0_f64, f64::max);
         Ok(Inverse {
             m,
             m_inv,
             bias: k.component_mul(&c.a0()),
             k2,
+            contraction,
             newton: 2.0 * ratio > NEWTON_ABOVE,
         })
     }
@@ -72,6 +79,10 @@ impl Inverse {
     pub fn apply(&self, n: &Vector3<f64>) -> Result<Vector3<f64>, InverseError> {
         let linear = n - self.bias;
         let mut a = self.m_inv * linear;
+        if self.contraction == 0.0 {
+            // No quadratic term: the linear solve is exact.
+            return Ok(a);
+        }
         for _ in 0..MAX_STEPS {
             let next = if self.newton {
                 let f = self.m * a + self.k2.component_mul(&a.component_mul(&a)) - linear;
@@ -85,7 +96,17 @@ impl Inverse {
             };
             let change = (next - a).amax();
             a = next;
-            if change <= TOLERANCE * a.amax().max(1.0) {
+            let scale = a.amax().max(1.0);
+            // With contraction factor ρ the remaining error is at most ρ/(1 − ρ)·change; for the
+            // fixed point ρ ≤ ‖M⁻¹·diag(2K2)‖∞·|A|∞ (≈ 5e-7 for Table 2), so one step of
+            // 1e-7 g already leaves < 1e-15 g and the step that would confirm it is skipped.
+            let rho = if self.newton {
+                1.0
+            } else {
+                self.contraction * scale
+            };
+            if change <= TOLERANCE * scale || (rho < 0.5 && change * rho <= 0.5 * TOLERANCE * scale)
+            {
                 return Ok(a);
             }
             if !change.is_finite() {

@@ -105,7 +105,7 @@ fn rms_over_crlb(
     // gauge9 holds K2 at its true value (the reference CRLB's assumption).
     let mut fixed = Coefficients([0.0; COUNT]);
     fixed.0[12..].copy_from_slice(&TABLE2.0[12..]);
-    let mut sum_sq = vec![0.0; COUNT];
+    let mut sum_sq = [0.0; COUNT];
     for r in 0..draws {
         let data = simulate_positions(
             &TABLE2,

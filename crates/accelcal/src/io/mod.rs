@@ -1,6 +1,8 @@
 //! Files: tables of readings, positions files, calibration files, and safe writing.
 
 pub mod calibration_file;
+pub mod export;
+pub mod log;
 pub mod positions_file;
 pub mod table;
 pub mod write;

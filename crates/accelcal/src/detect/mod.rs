@@ -1,0 +1,473 @@
+//! Static intervals of a raw log (SPEC §6.3).
+//!
+//! A sample is quiet when ς, the norm of the per-axis variances over a centred window
+//! (default 1 s), is below k·ς_ref. ς_ref is the median of ς over the initial rest
+//! (`init_static_s`) or the 25th percentile over the whole log. A run of quiet window centres
+//! certifies every sample of those windows, so an interval spans the run widened by half a
+//! window on each side; that puts its edges where the motion starts to show instead of half a
+//! window inside.
+//!
+//! A gyroscope is the second static test at the edges of each run: the run is trimmed, by at
+//! most one window at each end, while the gyroscope's ς is not below k times its reference
+//! (its median ς over the initial rest, or over the samples the accelerometer finds quiet at
+//! the smallest k). A turn shows in the angular rate at once but in the specific force only as
+//! the angle grows, so the gyroscope sees where a turn starts; inside a rest it is not
+//! trusted, because real gyroscope noise at rest is far less steady than the accelerometer's
+//! (in the mpu9150 logs its variance differs 100× between rests, which would split or reject
+//! good rests). Intervals shorter than `min_interval_s` are dropped; intervals with an axis
+//! stuck at full scale are dropped with a warning. [`choose::calibrate_log`] tries k = 2, 3, …, 10 and keeps the one
+//! with the smallest normalized cost Σδ²/(m − p).
+
+pub mod choose;
+
+pub use choose::{KTrial, LogCalibration, calibrate_log};
+
+use crate::error::{Error, Result};
+use crate::io::log::{Log, median_step};
+use crate::positions::{Position, Positions};
+use nalgebra::Vector3;
+
+/// Settings of the detector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DetectOptions {
+    /// Length of the centred window over which ς is computed (s).
+    pub window_s: f64,
+    /// Shortest static interval kept (s).
+    pub min_interval_s: f64,
+    /// Length of the initial rest (s) whose median ς is the reference; None: the 25th
+    /// percentile of ς over the whole log.
+    pub init_static_s: Option<f64>,
+    /// The threshold factors k to try.
+    pub ks: Vec<f64>,
+}
+
+impl Default for DetectOptions {
+    fn default() -> Self {
+        DetectOptions {
+            window_s: 1.0,
+            min_interval_s: 1.0,
+            init_static_s: None,
+            ks: (2..=10).map(f64::from).collect(),
+        }
+    }
+}
+
+/// One static interval: samples `start..end` of the log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// First sample.
+    pub start: usize,
+    /// One past the last sample.
+    pub end: usize,
+    /// Time of the first sample (s).
+    pub t_start: f64,
+    /// Time of the last sample plus one sample step (s), so that t_end − t_start is the
+    /// interval's length.
+    pub t_end: f64,
+    /// Mean raw reading over the whole interval (sensor units).
+    pub mean: Vector3<f64>,
+    /// Standard error of that mean per axis (sensor units): sample standard deviation / √n.
+    pub se: Vector3<f64>,
+}
+
+impl Interval {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// True for an empty interval (never produced by the detector).
+    pub fn is_empty(&self) -> bool {
+        self.end == self.start
+    }
+
+    /// Length (s).
+    pub fn duration(&self) -> f64 {
+        self.t_end - self.t_start
+    }
+}
+
+/// The mean of `samples` and the standard error of that mean per axis (sample standard
+/// deviation over √n; zero for fewer than two samples).
+pub fn mean_and_se(samples: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let n = samples.len() as f64;
+    if samples.is_empty() {
+        return (Vector3::zeros(), Vector3::zeros());
+    }
+    let mean = samples.iter().sum::<Vector3<f64>>() / n;
+    if samples.len() < 2 {
+        return (mean, Vector3::zeros());
+    }
+    let ss: Vector3<f64> = samples
+        .iter()
+        .map(|s| (s - mean).component_mul(&(s - mean)))
+        .sum();
+    (mean, (ss / ((n - 1.0) * n)).map(f64::sqrt))
+}
+
+/// Positions (mean and standard error, no known orientation) from intervals.
+pub fn positions_of(intervals: &[Interval]) -> Positions {
+    Positions {
+        items: intervals
+            .iter()
+            .map(|i| Position {
+                n: i.mean,
+                se: Some(i.se),
+                known: None,
+            })
+            .collect(),
+    }
+}
+
+/// ς of one sensor over the log: computed once, thresholded for every k.
+#[derive(Clone, Debug)]
+struct Activity {
+    /// ς at each window centre; +∞ where the window does not fit in the log or spans a gap.
+    sigma: Vec<f64>,
+    /// ς_ref.
+    reference: f64,
+}
+
+/// ς (norm of the per-axis variances over the window of 2·half + 1 samples centred on each
+/// sample) from prefix sums, so the cost is O(n) whatever the window. Values are offset by the
+/// first sample so that the sums of squares do not cancel catastrophically.
+fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec<f64> {
+    let n = samples.len();
+    let offset = samples[0];
+    let mut s1 = Vec::with_capacity(n + 1);
+    let mut s2 = Vec::with_capacity(n + 1);
+    s1.push(Vector3::zeros());
+    s2.push(Vector3::zeros());
+    for (j, x) in samples.iter().enumerate() {
+        let d = x - offset;
+        s1.push(s1[j] + d);
+        s2.push(s2[j] + d.component_mul(&d));
+    }
+    let width = 2 * half + 1;
+    let w = width as f64;
+    let mut sigma = vec![f64::INFINITY; n];
+    let mut next_gap = 0;
+    for (i, out) in sigma
+        .iter_mut()
+        .enumerate()
+        .take(n.saturating_sub(half))
+        .skip(half)
+    {
+        let (lo, hi) = (i - half, i + half + 1);
+        // A gap lies between samples g − 1 and g; the window lo..hi spans it if lo < g < hi.
+        while next_gap < gaps.len() && gaps[next_gap] <= lo {
+            next_gap += 1;
+        }
+        if next_gap < gaps.len() && gaps[next_gap] < hi {
+            continue;
+        }
+        let sum = s1[hi] - s1[lo];
+        let var = (s2[hi] - s2[lo] - sum.component_mul(&sum) / w) / (w - 1.0);
+        *out = var.map(|v| v.max(0.0)).norm();
+    }
+    sigma
+}
+
+/// The q-quantile (0..1) of the finite values of `values`, None when there are none.
+fn quantile(values: &[f64], q: f64) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    let k = ((v.len() - 1) as f64 * q).round() as usize;
+    Some(*v.select_nth_unstable_by(k, f64::total_cmp).1)
+}
+
+/// Everything about a log that does not depend on k: its ς series and references, the gaps,
+/// the saturation levels.
+#[derive(Clone, Debug)]
+pub struct Detector<'a> {
+    log: &'a Log,
+    t: &'a [f64],
+    half: usize,
+    min_samples: usize,
+    accel: Activity,
+    gyro: Option<Activity>,
+    /// Per axis, the log's (min, max) when a static stretch sits on it (a stuck axis).
+    extremes: [(f64, f64); 3],
+    /// Things the user should know about the log itself (gaps).
+    pub warnings: Vec<String>,
+}
+
+/// Gaps: steps longer than this many median steps. Real loggers jitter by tens of percent;
+/// three steps means samples were lost.
+const GAP_STEPS: f64 = 3.0;
+
+/// An interval is stuck on an axis when at least this share of its samples (and at least
+/// three) sit exactly on that axis's extreme over the whole log. A quiet pose at +1 g reaches
+/// the log's maximum in a few noise tails at most; clipping puts most samples there.
+const STUCK_SHARE: f64 = 0.05;
+
+/// Samples per block of the edge refinement, and how many of the block mean's standard errors
+/// mark motion: 4 standard errors is crossed by noise alone about once in 10⁴ blocks per axis,
+/// and a 5-sample block (50 ms at 100 Hz) reacts within a few samples.
+const EDGE_BLOCK: usize = 5;
+const EDGE_SE: f64 = 4.0;
+
+impl<'a> Detector<'a> {
+    /// Prepares the detection of `log` with `opts` (everything but k).
+    pub fn new(log: &'a Log, opts: &DetectOptions) -> Result<Detector<'a>> {
+        let t = log.times()?;
+        let n = log.len();
+        if n < 3 {
+            return Err(Error::Data(format!(
+                "{}: {n} samples are too few for a log",
+                log.file
+            )));
+        }
+        if !(opts.window_s > 0.0) || !(opts.min_interval_s >= 0.0) {
+            return Err(Error::Data(
+                "the detector's window and minimum interval must be positive".into(),
+            ));
+        }
+        let dt = median_step(t);
+        let half = ((opts.window_s / dt / 2.0).round() as usize).max(1);
+        let duration = t[n - 1] - t[0] + dt;
+        if n < 2 * half + 1 {
+            return Err(Error::Data(format!(
+                "{}: the log lasts {duration:.3} s ({n} samples), shorter than one detector \
+                 window of {} s: record rests of several seconds between the turns",
+                log.file, opts.window_s
+            )));
+        }
+        let mut warnings = Vec::new();
+        let gaps: Vec<usize> = (1..n)
+            .filter(|&j| t[j] - t[j - 1] > GAP_STEPS * dt)
+            .collect();
+        for &g in gaps.iter().take(5) {
+            warnings.push(format!(
+                "{}:{}: time gap of {:.3} s (median step {:.4} s): no static interval spans it",
+                log.file,
+                log.lines[g],
+                t[g] - t[g - 1],
+                dt
+            ));
+        }
+        if gaps.len() > 5 {
+            warnings.push(format!("{}: {} time gaps in all", log.file, gaps.len()));
+        }
+        let make = |samples: &[Vector3<f64>]| -> Result<Activity> {
+            let sigma = activity_series(samples, half, &gaps);
+            let reference = match opts.init_static_s {
+                Some(rest) => {
+                    let centres: Vec<f64> = (0..n)
+                        .take_while(|&i| t[i] - t[0] + (half as f64 + 0.5) * dt <= rest)
+                        .map(|i| sigma[i])
+                        .collect();
+                    quantile(&centres, 0.5).ok_or_else(|| {
+                        Error::Data(format!(
+                            "--init-static {rest} s holds no whole detector window of {} s",
+                            opts.window_s
+                        ))
+                    })?
+                }
+                None => quantile(&sigma, 0.25).ok_or_else(|| {
+                    Error::Data(format!(
+                        "{}: no window of {} s without a time gap",
+                        log.file, opts.window_s
+                    ))
+                })?,
+            };
+            if !(reference > 0.0) {
+                // Noise-free or fully quantized data: any change is motion.
+                return Ok(Activity {
+                    sigma,
+                    reference: f64::MIN_POSITIVE,
+                });
+            }
+            Ok(Activity { sigma, reference })
+        };
+        let accel = make(&log.accel)?;
+        let gyro = match &log.gyro {
+            Some(g) => {
+                let mut gyro = make(g)?;
+                if opts.init_static_s.is_none() {
+                    let k_min = opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
+                    let rests: Vec<f64> = (0..n)
+                        .filter(|&i| accel.sigma[i] < k_min * accel.reference)
+                        .map(|i| gyro.sigma[i])
+                        .collect();
+                    if let Some(r) = quantile(&rests, 0.5).filter(|r| *r > 0.0) {
+                        gyro.reference = r;
+                    }
+                }
+                Some(gyro)
+            }
+            None => None,
+        };
+        let mut extremes = [(0.0, 0.0); 3];
+        for (axis, e) in extremes.iter_mut().enumerate() {
+            *e = log
+                .accel
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
+                    (lo.min(a[axis]), hi.max(a[axis]))
+                });
+        }
+        Ok(Detector {
+            log,
+            t,
+            half,
+            min_samples: (opts.min_interval_s / dt).round() as usize,
+            accel,
+            gyro,
+            extremes,
+            warnings,
+        })
+    }
+
+    /// ς_ref of the accelerometer (sensor units²).
+    pub fn reference(&self) -> f64 {
+        self.accel.reference
+    }
+
+    /// ς_ref of the gyroscope (its units²), when the log has one.
+    pub fn gyro_reference(&self) -> Option<f64> {
+        self.gyro.as_ref().map(|g| g.reference)
+    }
+
+    /// Half the window, in samples.
+    pub fn half_window(&self) -> usize {
+        self.half
+    }
+
+    fn quiet(&self, i: usize, k: f64) -> bool {
+        self.accel.sigma[i] < k * self.accel.reference
+    }
+
+    fn gyro_quiet(&self, i: usize, k: f64) -> bool {
+        self.gyro
+            .as_ref()
+            .is_none_or(|g| g.sigma[i] < k * g.reference)
+    }
+
+    /// Trims the run of centres a..b while the gyroscope is not quiet, by at most one window
+    /// at each end.
+    fn trim(&self, a: usize, b: usize, k: f64) -> (usize, usize) {
+        let limit = 2 * self.half + 1;
+        let (mut a, mut b) = (a, b);
+        let a_max = (a + limit).min(b);
+        while a < a_max && !self.gyro_quiet(a, k) {
+            a += 1;
+        }
+        let b_min = b.saturating_sub(limit).max(a);
+        while b > b_min && !self.gyro_quiet(b - 1, k) {
+            b -= 1;
+        }
+        (a, b)
+    }
+
+    /// The static intervals at threshold factor `k`, split into those kept and those dropped
+    /// because an axis is stuck at full scale (with the axis).
+    pub fn intervals(&self, k: f64) -> (Vec<Interval>, Vec<(Interval, usize)>) {
+        let n = self.log.len();
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        let mut i = 0;
+        while i < n {
+            if !self.quiet(i, k) {
+                i += 1;
+                continue;
+            }
+            let a = i;
+            while i < n && self.quiet(i, k) {
+                i += 1;
+            }
+            let (a, b) = self.trim(a, i, k);
+            if b > a {
+                runs.push((a, b));
+            }
+        }
+        let (mut kept, mut stuck) = (Vec::new(), Vec::new());
+        for (r, &(a, b)) in runs.iter().enumerate() {
+            // Widen by half a window, but never past the middle of the gap to a neighbour:
+            // two runs that close are two poses a short jolt apart.
+            let lo_limit = if r > 0 {
+                (runs[r - 1].1 + a).div_ceil(2)
+            } else {
+                0
+            };
+            let hi_limit = runs.get(r + 1).map_or(n, |next| (b + next.0) / 2);
+            let start = a.saturating_sub(self.half).max(lo_limit);
+            let end = (b + self.half).min(hi_limit).min(n);
+            let (start, end) = self.refine(start, end, a, b);
+            if end - start < self.min_samples.max(2) {
+                continue;
+            }
+            let interval = self.interval(start, end);
+            match self.stuck_axis(start, end) {
+                Some(axis) => stuck.push((interval, axis)),
+                None => kept.push(interval),
+            }
+        }
+        (kept, stuck)
+    }
+
+    /// Pulls the widened edges `start..end` back to where the samples still agree with the
+    /// rest: while a block of EDGE_BLOCK samples at an edge has a mean more than EDGE_SE
+    /// standard errors from the mean of the certified core `core_start..core_end` (on any
+    /// axis), it is motion. Half a window of widening is right when a turn shows in ς at once;
+    /// a turn that starts gently shows only after 0.2–0.3 s, and this puts the edge back.
+    fn refine(
+        &self,
+        start: usize,
+        end: usize,
+        core_start: usize,
+        core_end: usize,
+    ) -> (usize, usize) {
+        let core = &self.log.accel[core_start..core_end];
+        if core.len() < 2 * EDGE_BLOCK {
+            return (start, end);
+        }
+        let (mu, se) = mean_and_se(core);
+        let sd = se * (core.len() as f64).sqrt();
+        let limit = sd.map(|s| EDGE_SE * s.max(f64::MIN_POSITIVE) / (EDGE_BLOCK as f64).sqrt());
+        let off = |block: &[Vector3<f64>]| {
+            let m = block.iter().sum::<Vector3<f64>>() / block.len() as f64;
+            (0..3).any(|axis| (m[axis] - mu[axis]).abs() > limit[axis])
+        };
+        let accel = &self.log.accel;
+        let (mut start, mut end) = (start, end);
+        while start < core_start && off(&accel[start..start + EDGE_BLOCK]) {
+            start += 1;
+        }
+        while end > core_end && off(&accel[end - EDGE_BLOCK..end]) {
+            end -= 1;
+        }
+        (start, end)
+    }
+
+    /// The interval of samples `start..end` with its mean and standard error.
+    fn interval(&self, start: usize, end: usize) -> Interval {
+        let (mean, se) = mean_and_se(&self.log.accel[start..end]);
+        let step = if end < self.t.len() {
+            self.t[end] - self.t[end - 1]
+        } else {
+            self.t[end - 1] - self.t[end - 2]
+        };
+        Interval {
+            start,
+            end,
+            t_start: self.t[start],
+            t_end: self.t[end - 1] + step,
+            mean,
+            se,
+        }
+    }
+
+    /// The first axis stuck at the log's extreme over samples `start..end`, if any.
+    fn stuck_axis(&self, start: usize, end: usize) -> Option<usize> {
+        let samples = &self.log.accel[start..end];
+        let need = ((STUCK_SHARE * samples.len() as f64).ceil() as usize).max(3);
+        (0..3).find(|&axis| {
+            let (lo, hi) = self.extremes[axis];
+            let at_hi = samples.iter().filter(|s| s[axis] == hi).count();
+            let at_lo = samples.iter().filter(|s| s[axis] == lo).count();
+            at_hi >= need || at_lo >= need
+        })
+    }
+}

@@ -1,0 +1,120 @@
+//! Simulated raw logs for the detector (SPEC §7): static intervals of given lengths with
+//! per-sample noise, joined by smooth rotations (slerp over 1–3 s with a smoothstep speed
+//! profile, so that the motion starts and ends at rest as a hand's does).
+
+use crate::coefficients::Coefficients;
+use crate::io::log::Log;
+use crate::model::forward;
+use nalgebra::{UnitQuaternion, Vector3, Vector4};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogSpec {
+    /// Sampling rate (Hz).
+    pub rate: f64,
+    /// Length of each static interval (s), in order.
+    pub static_s: Vec<f64>,
+    /// Shortest and longest rotation between two intervals (s); each is drawn uniformly.
+    pub move_s: (f64, f64),
+    /// White noise per axis on every accelerometer sample (g), added to A before the model.
+    pub noise_g: f64,
+    /// White noise per axis on every gyroscope sample (rad/s); None: no gyroscope.
+    pub gyro_noise: Option<f64>,
+}
+
+/// A simulated log with its truth.
+#[derive(Clone, Debug)]
+pub struct SimulatedLog {
+    /// The log (times from 0 s, raw accelerometer readings, gyroscope in rad/s if asked).
+    pub log: Log,
+    /// The true static intervals (start, end) in s.
+    pub intervals: Vec<(f64, f64)>,
+    /// The true specific force of each interval (g).
+    pub orientations: Vec<Vector3<f64>>,
+}
+
+/// A uniformly distributed attitude.
+fn random_attitude(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+    let normal = Normal::new(0.0, 1.0).expect("unit normal");
+    loop {
+        let v = Vector4::from_fn(|_, _| normal.sample(rng));
+        if v.norm() > 1e-6 {
+            return UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(v));
+        }
+    }
+}
+
+/// The speed profile of a hand's turn: position s(u) = 3u² − 2u³ and its derivative.
+fn smoothstep(u: f64) -> (f64, f64) {
+    (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u))
+}
+
+/// Simulates a log of a sensor with coefficients `truth` (raw output in its units) held in
+/// random attitudes for the lengths of `spec.static_s`, turned between them by slerp.
+pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) -> SimulatedLog {
+    let noise = Normal::new(0.0, spec.noise_g.max(0.0)).expect("non-negative noise");
+    let gyro_noise = Normal::new(0.0, spec.gyro_noise.unwrap_or(0.0).max(0.0)).expect("noise");
+    let dt = 1.0 / spec.rate;
+    let up = Vector3::new(0.0, 0.0, 1.0);
+    let mut t = Vec::new();
+    let mut accel = Vec::new();
+    let mut gyro = Vec::new();
+    let mut intervals = Vec::new();
+    let mut orientations = Vec::new();
+    let mut sample =
+        |t_now: f64, q: &UnitQuaternion<f64>, w: Vector3<f64>, rng: &mut ChaCha8Rng| {
+            // A static accelerometer measures +1 g upward, seen in the body frame.
+            let a = q.inverse_transform_vector(&up);
+            let n = Vector3::from_fn(|_, _| noise.sample(rng));
+            t.push(t_now);
+            accel.push(forward(truth, &(a + n)));
+            gyro.push(w + Vector3::from_fn(|_, _| gyro_noise.sample(rng)));
+        };
+    let mut q = random_attitude(rng);
+    let mut j = 0usize;
+    for (p, &length) in spec.static_s.iter().enumerate() {
+        let start = j as f64 * dt;
+        let count = (length * spec.rate).round() as usize;
+        for _ in 0..count {
+            sample(j as f64 * dt, &q, Vector3::zeros(), rng);
+            j += 1;
+        }
+        intervals.push((start, j as f64 * dt));
+        orientations.push(q.inverse_transform_vector(&up));
+        if p + 1 == spec.static_s.len() {
+            break;
+        }
+        let next = random_attitude(rng);
+        let duration = rng.random_range(spec.move_s.0..=spec.move_s.1);
+        let relative = q.inverse() * next;
+        let (axis, angle) = relative
+            .axis_angle()
+            .map_or((Vector3::z(), 0.0), |(a, angle)| (a.into_inner(), angle));
+        let t0 = j as f64 * dt;
+        while (j as f64 * dt) < t0 + duration {
+            let u = (j as f64 * dt - t0) / duration;
+            let (s, ds) = smoothstep(u);
+            let q_now = q * UnitQuaternion::from_scaled_axis(axis * angle * s);
+            // Body rate of a rotation about a body-fixed axis.
+            sample(j as f64 * dt, &q_now, axis * angle * ds / duration, rng);
+            j += 1;
+        }
+        q = next;
+    }
+    let lines = (1..=t.len()).collect();
+    SimulatedLog {
+        log: Log {
+            file: "simulated log".into(),
+            t: Some(t),
+            timed: true,
+            accel,
+            gyro: spec.gyro_noise.map(|_| gyro),
+            lines,
+        },
+        intervals,
+        orientations,
+    }
+}

@@ -1,0 +1,136 @@
+//! accelcal's improvement on the paper's scheme (SPEC §6.2): one NAFSA over every free
+//! coefficient of a gauge model at once, in coordinates whitened by the Cramér–Rao bound at
+//! the start, so that one Visual fits every dimension.
+
+use crate::coefficients::{Coefficients, Model};
+use crate::error::{Error, Result};
+use crate::residual::sigma_objective;
+use crate::solve::lm::information_at;
+use crate::solve::{data_start, get_free};
+use afsa::{Algorithm, NafsaConfig, Stop, Termination, TraceRow};
+use nalgebra::Vector3;
+use rand_chacha::ChaCha8Rng;
+
+/// Settings of the joint whitened swarm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointConfig {
+    /// gauge12 or gauge9.
+    pub model: Model,
+    /// Fish N.
+    pub fish: usize,
+    /// Visual₀ in every whitened dimension (units of the reference CRLB).
+    pub visual: f64,
+    /// Contraction factor range.
+    pub cf: (f64, f64),
+    /// Iterations G_max.
+    pub g_max: u64,
+    /// Stall patience (iterations without relative improvement above 1e-12).
+    pub patience: u64,
+    /// Attempts of the individual behaviour.
+    pub try_number: usize,
+    /// The reference noise σ_ref (g) of the whitening scale s_k = 2σ_ref·sqrt([(JᵀJ)⁻¹]_kk).
+    pub sigma_ref: f64,
+}
+
+impl Default for JointConfig {
+    /// Measured so that the RMS error stays within 1.25× LM's on the standard case at the
+    /// fewest evaluations (see the report's cost table).
+    fn default() -> Self {
+        JointConfig {
+            model: Model::Gauge12,
+            fish: 50,
+            visual: 1000.0,
+            cf: (0.97, 1.0),
+            g_max: 500,
+            patience: 500,
+            try_number: 5,
+            sigma_ref: 1e-5,
+        }
+    }
+}
+
+/// One joint run.
+#[derive(Clone, Debug)]
+pub struct JointRun {
+    /// The identified coefficients (the model's fixed ones as given).
+    pub coefficients: Coefficients,
+    /// σ at them (g²).
+    pub sigma: f64,
+    /// Objective evaluations.
+    pub evaluations: u64,
+    /// Why the swarm stopped.
+    pub stopped_by: Stop,
+    /// The swarm's trace.
+    pub trace: Vec<TraceRow>,
+}
+
+/// Runs the joint swarm on `readings` from the data-derived start; coefficients the model
+/// fixes come from `fixed_values`.
+pub fn joint(
+    readings: &[Vector3<f64>],
+    fixed_values: &Coefficients,
+    config: &JointConfig,
+    rng: &mut ChaCha8Rng,
+) -> Result<JointRun> {
+    if !config.model.is_gauge_fixed() {
+        return Err(Error::Data(format!(
+            "the joint swarm needs a gauge-fixed model (gauge12 or gauge9), not {}",
+            config.model
+        )));
+    }
+    let free = config.model.free();
+    let mut base = *fixed_values;
+    if config.model == Model::Gauge12 {
+        base.0[12..].fill(0.0);
+    }
+    let start = data_start(readings, &base)?;
+    let info = information_at(&start, readings, free, None)?;
+    if info.is_rank_deficient() {
+        return Err(Error::RankDeficient {
+            names: info.unobservable_names(),
+            ratio: info.ratio,
+        });
+    }
+    let scale: Vec<f64> = (0..free.len())
+        .map(|c| 2.0 * config.sigma_ref * info.inverse[(c, c)].sqrt())
+        .collect();
+    let theta0 = get_free(&start, free);
+    let to_coefficients = |x: &[f64], out: &mut Coefficients| {
+        for (c, &k) in free.iter().enumerate() {
+            out.0[k] = theta0[c] + scale[c] * x[c];
+        }
+    };
+    let objective = |x: &[f64]| {
+        let mut c = start;
+        to_coefficients(x, &mut c);
+        sigma_objective(&c, readings)
+    };
+    let mut nafsa =
+        NafsaConfig::new(vec![config.visual]).with_contraction(config.cf.0, config.cf.1);
+    nafsa.fish = config.fish;
+    nafsa.try_number = config.try_number;
+    let termination = Termination {
+        g_max: config.g_max,
+        patience: config.patience,
+        ..Termination::default()
+    };
+    let origin = vec![0.0; free.len()];
+    let result = afsa::minimize(
+        &Algorithm::Nafsa(nafsa),
+        objective,
+        &origin,
+        None,
+        &termination,
+        rng,
+    )
+    .map_err(|e| Error::Computation(e.to_string()))?;
+    let mut coefficients = start;
+    to_coefficients(&result.best_x, &mut coefficients);
+    Ok(JointRun {
+        coefficients,
+        sigma: result.best_f,
+        evaluations: result.evaluations,
+        stopped_by: result.stopped_by,
+        trace: result.trace,
+    })
+}

@@ -1,0 +1,267 @@
+//! `accelcal navigate`: the static navigation test of SPEC §8.3 (paper §7.2) with perfect or
+//! calibrated accelerometers.
+
+use crate::cmd::simulate::load_truth;
+use crate::navigation::{
+    DEFAULT_G_LOCAL, NavigationOutcome, navigate_calibration, navigate_perfect,
+};
+use crate::output::{usage, write_file};
+use accelcal::io::read_calibration;
+use nalgebra::Vector3;
+use serde_json::json;
+use sins::mechanization::{MAX_NAV_RATE_HZ, MIN_NAV_RATE_HZ};
+use sins::static_test::MAX_DURATION_S;
+use sins::{Alignment, Geodetic, GyroErrors, StaticTestConfig, StaticTestResult};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// How the navigator gets its initial attitude.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Align {
+    /// Start from the true attitude.
+    True,
+    /// Analytic coarse alignment from the first 60 s of samples.
+    Coarse,
+}
+
+/// Options of `accelcal navigate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The calibration to navigate with; without it the accelerometers are perfect (plus
+    /// --accel-bias).
+    #[arg(long)]
+    cal: Option<PathBuf>,
+    /// The sensor's true coefficients: "paper" (Table 2) or a calibration file.
+    #[arg(long, default_value = "paper", requires = "cal")]
+    truth: String,
+    /// Navigation duration, hours.
+    #[arg(long, default_value_t = 24.0, allow_hyphen_values = true)]
+    hours: f64,
+    /// Sample and navigation rate, Hz.
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
+    rate: f64,
+    /// Gyro bias on the body x, y, z axes, °/h.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0.01,0.01,0.01",
+          value_parser = parse_triple, allow_hyphen_values = true)]
+    gyro_bias: [f64; 3],
+    /// Gyro angle random walk, °/√h.
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    gyro_arw: f64,
+    /// Extra accelerometer bias on x, y, z, g (added to the specific force the sensor sees).
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0",
+          value_parser = parse_triple, allow_hyphen_values = true)]
+    accel_bias: [f64; 3],
+    /// Latitude of the unit, degrees (north positive).
+    #[arg(long, default_value_t = 45.78, allow_hyphen_values = true)]
+    lat: f64,
+    /// Longitude of the unit, degrees (east positive).
+    #[arg(long, default_value_t = 126.68, allow_hyphen_values = true)]
+    lon: f64,
+    /// Initial attitude: the true one, or coarse alignment from the first 60 s.
+    #[arg(long, value_enum, default_value_t = Align::True)]
+    align: Align,
+    /// Seed of the gyro angle random walk.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Write the position error against time (CSV t_s,error_nmi, every second) to this file.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace OUT if it exists.
+    #[arg(long, requires = "out")]
+    force: bool,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parses "X,Y,Z" into three finite numbers.
+fn parse_triple(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, z] = parts[..] else {
+        return Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got {} value(s)",
+            parts.len()
+        ));
+    };
+    let num = |p: &str| match p.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("'{p}' is not a finite number")),
+    };
+    Ok([num(x)?, num(y)?, num(z)?])
+}
+
+/// The static test's configuration from the options, with option-named messages for bad values.
+fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
+    let max_hours = MAX_DURATION_S / 3600.0;
+    if !(a.hours.is_finite() && a.hours > 0.0 && a.hours <= max_hours) {
+        return usage(format!(
+            "--hours must be a number > 0 and at most {max_hours:.1}, not {}",
+            a.hours
+        ));
+    }
+    if !(a.rate.is_finite() && (MIN_NAV_RATE_HZ..=MAX_NAV_RATE_HZ).contains(&a.rate)) {
+        return usage(format!(
+            "--rate must be between {MIN_NAV_RATE_HZ} and {MAX_NAV_RATE_HZ} Hz \
+             (the error is recorded every second), not {}",
+            a.rate
+        ));
+    }
+    if !(a.gyro_arw.is_finite() && a.gyro_arw >= 0.0) {
+        return usage(format!(
+            "--gyro-arw must be a finite number ≥ 0 (°/√h), not {}",
+            a.gyro_arw
+        ));
+    }
+    let position = match Geodetic::from_degrees(a.lat, a.lon, Geodetic::harbin().height_m()) {
+        Ok(p) => p,
+        Err(e) => return usage(format!("--lat/--lon: {e}")),
+    };
+    let config = StaticTestConfig {
+        position,
+        rate_hz: a.rate,
+        hours: a.hours,
+        gyro: GyroErrors::from_deg_per_hour(a.gyro_bias, a.gyro_arw),
+        alignment: match a.align {
+            Align::True => Alignment::TrueAttitude,
+            Align::Coarse => Alignment::coarse_60s(),
+        },
+        seed: a.seed,
+        ..StaticTestConfig::default()
+    };
+    // Anything the checks above missed is still the user's input.
+    if let Err(e) = config.validate() {
+        return usage(e.to_string());
+    }
+    Ok(config)
+}
+
+/// Runs `accelcal navigate`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let config = config(&a)?;
+    // Fail before a run of minutes rather than after it.
+    if let Some(out) = &a.out
+        && out.exists()
+        && !a.force
+    {
+        return Err(accelcal::Error::Exists(out.clone()).into());
+    }
+    let bias_g = Vector3::from(a.accel_bias);
+    let (outcome, what) = match &a.cal {
+        None => (
+            navigate_perfect(DEFAULT_G_LOCAL, &config, bias_g)?,
+            "perfect accelerometers".to_string(),
+        ),
+        Some(path) => {
+            let cal = read_calibration(path)?;
+            let truth = load_truth(&a.truth)?;
+            (
+                navigate_calibration(&truth, &cal, &config, bias_g)?,
+                format!(
+                    "truth {} calibrated with {} ({})",
+                    a.truth,
+                    path.display(),
+                    cal.model
+                ),
+            )
+        }
+    };
+    eprintln!(
+        "accelcal: static test, {what}, accelerometer bias {:?} g; {} h at {} Hz, \
+         {}° {}°, gyro bias {:?} °/h, ARW {} °/√h, {} attitude, seed {}",
+        a.accel_bias,
+        a.hours,
+        a.rate,
+        a.lat,
+        a.lon,
+        a.gyro_bias,
+        a.gyro_arw,
+        match a.align {
+            Align::True => "true initial",
+            Align::Coarse => "coarse-aligned (60 s)",
+        },
+        a.seed
+    );
+    if let Some(out) = &a.out {
+        write_file(out, &series_csv(&outcome.result), a.force)?;
+        eprintln!("accelcal: error series -> {}", out.display());
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&outcome, a.seed))?
+        );
+    } else {
+        print_text(&outcome);
+    }
+    Ok(())
+}
+
+/// The error series as CSV: `t_s,error_nmi`, one row per second.
+fn series_csv(r: &StaticTestResult) -> String {
+    let mut text = String::from("t_s,error_nmi\n");
+    for (t, e) in r.series() {
+        // Shortest representation that reads back to the same f64.
+        let _ = writeln!(text, "{t},{e}");
+    }
+    text
+}
+
+/// The JSON of issue 6; a gauge-fixed calibration adds the uncorrected row and the angle of Q.
+fn to_json(o: &NavigationOutcome, seed: u64) -> serde_json::Value {
+    let r = &o.result;
+    let mut v = json!({
+        "hours": r.hours,
+        "rate_hz": r.rate_hz,
+        "final_error_nmi": r.final_error_nmi,
+        "max_error_nmi": r.max_error_nmi,
+        "max_error_time_s": r.max_error_time_s,
+        "seed": seed,
+    });
+    if let (Some(u), Some(arcsec)) = (&o.uncorrected, o.gauge_rotation_arcsec) {
+        v["uncorrected_final_error_nmi"] = json!(u.final_error_nmi);
+        v["uncorrected_max_error_nmi"] = json!(u.max_error_nmi);
+        v["gauge_rotation_arcsec"] = json!(arcsec);
+    }
+    v
+}
+
+fn print_text(o: &NavigationOutcome) {
+    let row = |label: &str, r: &StaticTestResult| {
+        println!(
+            "{label}: error after {} h {:.4} nmi; largest {:.4} nmi at {:.2} h",
+            r.hours,
+            r.final_error_nmi,
+            r.max_error_nmi,
+            r.max_error_time_s / 3600.0
+        );
+    };
+    match (&o.uncorrected, o.gauge_rotation_arcsec) {
+        (Some(u), Some(arcsec)) => {
+            println!(
+                "The calibration is gauge-fixed: its frame is rotated by Q ({arcsec:.1}″ for \
+                 this truth) from the body frame, which gravity alone cannot see."
+            );
+            row("rotated into the body frame (Qᵀ)", &o.result);
+            row("uncorrected (calibrated frame)", u);
+            println!(
+                "On a real system Q is the accelerometer-to-gyro misalignment: a separate gyro \
+                 calibration or the alignment must absorb it. The simulation knows Q and removes it."
+            );
+        }
+        _ => row("position error", &o.result),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_triple;
+
+    #[test]
+    fn triples_parse_and_bad_ones_say_why() {
+        assert_eq!(parse_triple("0.01, -2,3e-3"), Ok([0.01, -2.0, 3e-3]));
+        assert!(parse_triple("1,2").unwrap_err().contains("three"));
+        assert!(parse_triple("1,2,3,4").unwrap_err().contains("three"));
+        assert!(parse_triple("1,x,3").unwrap_err().contains("'x'"));
+        assert!(parse_triple("1,inf,3").unwrap_err().contains("finite"));
+    }
+}

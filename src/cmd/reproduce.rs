@@ -1,0 +1,51 @@
+//! `accelcal reproduce`: the paper's experiment on built-in defaults.
+
+use crate::report::{experiment, write_report};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of `accelcal reproduce`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder for report.md, results.json, timing.json and the figures.
+    #[arg(long, default_value = "report")]
+    out: PathBuf,
+    /// Monte Carlo runs per setup and method.
+    #[arg(long, default_value_t = 100)]
+    runs: u64,
+    /// Seed of every random stream.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Replace existing report files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Runs `accelcal reproduce`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.runs < 2 {
+        return crate::output::usage(
+            "--runs must be at least 2 (the report shows spreads over runs)",
+        );
+    }
+    let started = Instant::now();
+    eprintln!(
+        "accelcal: reproducing the paper: seed {}, {} runs per setup and method",
+        a.seed, a.runs
+    );
+    let settings = experiment::Settings {
+        runs: a.runs,
+        seed: a.seed,
+        noise_g: experiment::DEFAULT_NOISE_G,
+    };
+    let mut e = experiment::run(&settings)?;
+    e.timing
+        .insert("total".into(), started.elapsed().as_secs_f64());
+    write_report(&e, &a.out, a.force)?;
+    eprintln!(
+        "accelcal: report written to {}/report.md in {:.1} s",
+        a.out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,198 @@
+//! The command line end to end: simulate → calibrate → apply, and bad input (exit code 2 with
+//! a message naming the file, line and column; never a panic).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn accelcal(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_accelcal"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
+}
+
+#[test]
+fn simulate_calibrate_apply_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = accelcal(d, &["simulate", "--noise", "0", "--out", "p.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = accelcal(d, &["calibrate", "p.csv", "--out", "c.json", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cal = json(&o);
+    assert_eq!(cal["format"], "accelcal-calibration");
+    assert_eq!(cal["model"], "gauge12");
+    assert_eq!(cal["fit"]["positions"], 24);
+    // The gauge-mapped Table 2 Kx (reference_values.toml), noise-free: 1e-9 relative.
+    let kx = cal["coefficients"]["Kx"].as_f64().unwrap();
+    assert!((kx / 701.8875719860443 - 1.0).abs() < 1e-9, "{kx}");
+    assert_eq!(
+        std::fs::read_to_string(d.join("c.json")).unwrap(),
+        String::from_utf8_lossy(&o.stdout)
+    );
+
+    let o = accelcal(d, &["apply", "c.json", "p.csv", "--out", "a.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("a.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("ax,ay,az"));
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        // A noise-free gauge12 calibration gives exactly local gravity (printed to 1e-9).
+        assert!((norm - 9.80655).abs() < 1e-8, "{line}");
+    }
+}
+
+#[test]
+fn turntable_and_paper15_through_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        accelcal(d, &["simulate", "--out", "p.csv", "--seed", "3"])
+            .status
+            .success()
+    );
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "turntable",
+            "--out",
+            "t.json",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(&o)["model"], "paper15");
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--model",
+            "paper15",
+            "--out",
+            "p.json",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("unobservable"), "{}", stderr(&o));
+    let not_id: Vec<String> = serde_json::from_value(json(&o)["not_identifiable"].clone()).unwrap();
+    for name in ["Exz", "Exy", "Eyz", "Eyx", "Ezy", "Ezx"] {
+        assert!(not_id.iter().any(|n| n == name), "{name} in {not_id:?}");
+    }
+}
+
+fn expect_bad_input(d: &Path, file: &str, content: &str, needle: &str) {
+    std::fs::write(d.join(file), content).unwrap();
+    let o = accelcal(d, &["calibrate", file, "--out", "c.json"]);
+    assert_eq!(o.status.code(), Some(2), "{file}: {}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains(needle), "{file}: expected '{needle}' in: {e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(!d.join("c.json").exists());
+}
+
+#[test]
+fn bad_input_is_a_clear_error_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    expect_bad_input(d, "empty.csv", "", "empty.csv: the file is empty");
+    expect_bad_input(d, "missing.csv", "ax,ay\n1,2\n", "missing az");
+    expect_bad_input(
+        d,
+        "text.csv",
+        "ax,ay,az\n1,2,3\n4,five,6\n",
+        "text.csv:3: column 'ay': 'five' is not a number",
+    );
+    expect_bad_input(
+        d,
+        "nan.csv",
+        "ax,ay,az\n1,2,3\n4,5,NaN\n",
+        "nan.csv:3: column 'az'",
+    );
+    expect_bad_input(
+        d,
+        "inf.csv",
+        "ax,ay,az\ninf,2,3\n",
+        "inf.csv:2: column 'ax'",
+    );
+    let few: String = std::iter::once("ax,ay,az\n".to_string())
+        .chain((0..10).map(|j| format!("{},{},{}\n", j % 2, (j % 3) as f64 - 1.0, 1 - j % 2)))
+        .collect();
+    expect_bad_input(d, "few.csv", &few, "too few for 12 free coefficients");
+    let same: String = std::iter::once("ax,ay,az\n".to_string())
+        .chain((0..30).map(|j| {
+            if j % 2 == 0 {
+                "0,0,700\n".to_string()
+            } else {
+                format!("700,{},0\n", j % 3)
+            }
+        }))
+        .collect();
+    expect_bad_input(d, "same.csv", &same, "cannot determine");
+    let o = accelcal(d, &["calibrate", "nowhere.csv", "--out", "c.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nowhere.csv"));
+}
+
+#[test]
+fn outputs_are_never_overwritten_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("p.csv"), "precious").unwrap();
+    let o = accelcal(d, &["simulate", "--out", "p.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("already exists"));
+    assert_eq!(
+        std::fs::read_to_string(d.join("p.csv")).unwrap(),
+        "precious"
+    );
+    assert!(
+        accelcal(d, &["simulate", "--out", "p.csv", "--force"])
+            .status
+            .success()
+    );
+    assert!(
+        std::fs::read_to_string(d.join("p.csv"))
+            .unwrap()
+            .starts_with("ax,ay,az")
+    );
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = accelcal(
+        dir.path(),
+        &["simulate", "--schedule", "random:x", "--out", "p.csv"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let o = accelcal(dir.path(), &["simulate", "--noise", "-1", "--out", "p.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = accelcal(
+        dir.path(),
+        &[
+            "calibrate",
+            "p.csv",
+            "--model",
+            "gauge13",
+            "--out",
+            "c.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+}

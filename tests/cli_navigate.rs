@@ -1,0 +1,213 @@
+//! `accelcal navigate` end to end: the JSON and the error series file, the gauge-fixed
+//! calibration's two rows, and bad options (exit code 2 with a message naming the option, never a
+//! panic). Runs are 2 h at 10 Hz so the file stays fast: the unit is at rest, so a 10 Hz
+//! mechanization integrates the constant inputs as well as 100 Hz for these metre-level checks.
+
+use accelcal::coefficients::{Coefficients, Model, TABLE2, TABLE3};
+use accelcal::gauge::to_gauge12;
+use accelcal::{Calibration, FitSummary};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn accelcal(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_accelcal"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
+}
+
+fn num(v: &serde_json::Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} missing in {v}"))
+}
+
+/// Writes a calibration file with these coefficients and model, as `calibrate` would.
+fn write_calibration(path: &Path, model: Model, coefficients: Coefficients) {
+    let cal = Calibration {
+        model,
+        g_local: 9.80655,
+        output_unit: "pulse".into(),
+        coefficients,
+        std: [None; 15],
+        fixed: model.fixed(),
+        not_identifiable: Vec::new(),
+        fit: FitSummary {
+            method: "lm".into(),
+            positions: 24,
+            sigma: 0.0,
+            residual_rms_g: 0.0,
+            evaluations: 1,
+            seed: None,
+            runs: 1,
+            stopped_by: Default::default(),
+        },
+    };
+    let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn json_and_error_series_for_a_bias_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = [
+        "navigate",
+        "--hours",
+        "2",
+        "--rate",
+        "10",
+        "--gyro-bias",
+        "0,0,0",
+        "--gyro-arw",
+        "0",
+        "--accel-bias",
+        "1e-5,0,0",
+        "--seed",
+        "5",
+        "--json",
+        "--out",
+        "e.csv",
+    ];
+    let o = accelcal(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("seed 5"), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(num(&v, "hours"), 2.0);
+    assert_eq!(num(&v, "rate_hz"), 10.0);
+    assert!(v.get("uncorrected_final_error_nmi").is_none());
+    // SPEC §8.3: a 1e-5 g bias alone gives a Schuler oscillation of peak 2R∇/g = 127.6 m,
+    // the first maximum half a Schuler period (84.4/2 min) in. Foucault modulation and the
+    // position dependence of R move both by a few %, hence 10 %.
+    let max_m = num(&v, "max_error_nmi") * 1852.0;
+    assert!((max_m / 127.6 - 1.0).abs() < 0.1, "{max_m} m");
+    let t_max = num(&v, "max_error_time_s");
+    assert!((t_max / (42.2 * 60.0) - 1.0).abs() < 0.1, "{t_max} s");
+
+    let text = std::fs::read_to_string(d.join("e.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t_s,error_nmi"));
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let (t, e) = l.split_once(',').unwrap();
+            (t.parse().unwrap(), e.parse().unwrap())
+        })
+        .collect();
+    // Every second from 0 to 7200 s; the file repeats the JSON's numbers exactly.
+    assert_eq!(rows.len(), 7201);
+    assert_eq!(rows[0], (0.0, 0.0));
+    assert!(rows.iter().enumerate().all(|(i, r)| r.0 == i as f64));
+    assert_eq!(rows[7200].1, num(&v, "final_error_nmi"));
+    let (t, m) = rows
+        .iter()
+        .copied()
+        .fold((0.0, 0.0), |a, r| if r.1 > a.1 { r } else { a });
+    assert_eq!((t, m), (t_max, num(&v, "max_error_nmi")));
+
+    // The series is not overwritten without --force, and the refusal comes before the run.
+    let o = accelcal(d, &args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("already exists"), "{}", stderr(&o));
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    assert!(accelcal(d, &forced).status.success());
+}
+
+#[test]
+fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The truth's own gauge12 form: a perfect gauge-fixed calibration, wrong only by Q.
+    let gauged = to_gauge12(&TABLE2).unwrap();
+    write_calibration(&d.join("g.json"), Model::Gauge12, gauged.coefficients);
+    let common = ["--hours", "2", "--rate", "10", "--seed", "3"];
+    let with = |extra: &[&str]| {
+        let mut a = vec!["navigate"];
+        a.extend_from_slice(&common);
+        a.extend_from_slice(extra);
+        accelcal(d, &a)
+    };
+    let perfect = with(&["--json"]);
+    assert!(perfect.status.success(), "{}", stderr(&perfect));
+    let perfect = json(&perfect);
+    let o = with(&["--cal", "g.json", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert!((num(&v, "gauge_rotation_arcsec") - 146.521).abs() < 1e-3);
+    // Rotated back, the calibration is perfect but for K2 in the rotated frame (≲ 1e-9 g, a
+    // Schuler amplitude of ~1 cm): the same error as perfect accelerometers to 1e-5 nmi.
+    let (c, p) = (num(&v, "final_error_nmi"), num(&perfect, "final_error_nmi"));
+    assert!((c - p).abs() < 1e-5, "{c} vs {p}");
+    // Uncorrected, Q's ~100″ of tilt is a horizontal error of ~5e-4 g, whose Schuler swing is
+    // kilometres (2R∇/g ≈ 6 km), far above the gyros' ~0.1 nmi after 2 h.
+    let u = num(&v, "uncorrected_final_error_nmi");
+    assert!(u > 1.0 && u > 10.0 * p, "uncorrected {u} vs perfect {p}");
+
+    let o = with(&["--cal", "g.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("uncorrected"), "{text}");
+    assert!(
+        text.contains("accelerometer-to-gyro misalignment"),
+        "{text}"
+    );
+}
+
+#[test]
+fn paper15_calibration_has_no_rotation() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_calibration(&d.join("t3.json"), Model::Paper15, TABLE3);
+    let o = accelcal(
+        d,
+        &[
+            "navigate", "--cal", "t3.json", "--truth", "paper", "--hours", "2", "--rate", "10",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert!(v.get("uncorrected_final_error_nmi").is_none());
+    assert!(v.get("gauge_rotation_arcsec").is_none());
+    assert!(num(&v, "final_error_nmi").is_finite());
+}
+
+#[test]
+fn bad_options_exit_2_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (args, says) in [
+        (vec!["--hours", "-1"], "--hours"),
+        (vec!["--hours", "nan"], "--hours"),
+        (vec!["--rate", "0"], "--rate"),
+        (vec!["--lat", "95"], "latitude"),
+        (vec!["--lon", "inf"], "--lon"),
+        (vec!["--gyro-bias", "1,2"], "three comma-separated"),
+        (vec!["--accel-bias", "1,x,3"], "'x'"),
+        (vec!["--gyro-arw", "-0.1"], "--gyro-arw"),
+        (vec!["--align", "fine"], "--align"),
+        (vec!["--truth", "paper"], "--cal"),
+        (vec!["--cal", "missing.json"], "missing.json"),
+    ] {
+        let mut a = vec!["navigate", "--hours", "0.01", "--rate", "10"];
+        a.extend_from_slice(&args);
+        let o = accelcal(d, &a);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
