@@ -97,6 +97,19 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A tick label: plain decimals for ordinary magnitudes, scientific otherwise.
+fn tick_label(v: &f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-2..1e5).contains(&a) {
+        format!("{v:.3}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 /// Renders `chart` as an SVG document.
 pub fn render_svg(chart: &Chart) -> anyhow::Result<String> {
     register_fonts();
@@ -140,7 +153,7 @@ pub fn render_svg(chart: &Chart) -> anyhow::Result<String> {
             ctx.configure_mesh()
                 .x_desc(&chart.x_label)
                 .y_desc(&chart.y_label)
-                .y_label_formatter(&|v| format!("{v:.3e}"))
+                .y_label_formatter(&tick_label)
                 .draw()?;
             draw_series(&mut ctx, chart, y0..y1)?;
         }

@@ -138,25 +138,49 @@ fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
         let mut a = vec!["navigate"];
         a.extend_from_slice(&common);
         a.extend_from_slice(extra);
-        accelcal(d, &a)
+        let o = accelcal(d, &a);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        json(&o)
     };
+
+    // With the default (FOG) gyros, rotated back, the calibration is perfect but for K2 in the
+    // rotated frame (≲ 1e-9 g, a Schuler amplitude of ~1 cm = 7e-6 nmi): the error of perfect
+    // accelerometers with the same gyros and seed.
     let perfect = with(&["--json"]);
-    assert!(perfect.status.success(), "{}", stderr(&perfect));
-    let perfect = json(&perfect);
-    let o = with(&["--cal", "g.json", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v = json(&o);
+    let v = with(&["--cal", "g.json", "--json"]);
     assert!((num(&v, "gauge_rotation_arcsec") - 146.521).abs() < 1e-3);
-    // Rotated back, the calibration is perfect but for K2 in the rotated frame (≲ 1e-9 g, a
-    // Schuler amplitude of ~1 cm): the same error as perfect accelerometers to 1e-5 nmi.
     let (c, p) = (num(&v, "final_error_nmi"), num(&perfect, "final_error_nmi"));
     assert!((c - p).abs() < 1e-5, "{c} vs {p}");
-    // Uncorrected, Q's ~100″ of tilt is a horizontal error of ~5e-4 g, whose Schuler swing is
-    // kilometres (2R∇/g ≈ 6 km), far above the gyros' ~0.1 nmi after 2 h.
-    let u = num(&v, "uncorrected_final_error_nmi");
-    assert!(u > 1.0 && u > 10.0 * p, "uncorrected {u} vs perfect {p}");
+    assert!(num(&v, "uncorrected_final_error_nmi").is_finite());
 
-    let o = with(&["--cal", "g.json"]);
+    // With perfect gyros the uncorrected error is Q's alone: a level unit's calibrated gravity
+    // is tilted by the horizontal part of Q's third column, a horizontal bias ∇ = tilt (g) whose
+    // Schuler peak (at ~42 min, inside the 2 h) is 2R∇/g (SPEC §8.3); 1 % covers the Foucault
+    // modulation over 2 h. Corrected, the error is numerical noise.
+    let v = with(&[
+        "--cal",
+        "g.json",
+        "--json",
+        "--gyro-bias",
+        "0,0,0",
+        "--gyro-arw",
+        "0",
+    ]);
+    let q = gauged.rotation;
+    let peak_nmi = 2.0 * sins::earth::SEMI_MAJOR_AXIS_M * q[(0, 2)].hypot(q[(1, 2)]) / 1852.0;
+    let u_max = num(&v, "uncorrected_max_error_nmi");
+    assert!(
+        (u_max / peak_nmi - 1.0).abs() < 0.01,
+        "{u_max} vs {peak_nmi}"
+    );
+    assert!(num(&v, "max_error_nmi") < 1e-6, "{v}");
+
+    let o = accelcal(
+        d,
+        &[
+            "navigate", "--cal", "g.json", "--hours", "0.1", "--rate", "10",
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("uncorrected"), "{text}");

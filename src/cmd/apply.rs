@@ -1,7 +1,8 @@
 //! `accelcal apply`: calibrated specific force (m/s²) from raw readings.
 
 use crate::output::write_file;
-use accelcal::io::{Format, Table, read_calibration};
+use accelcal::io::log::{LogFormat, read_log};
+use accelcal::io::{Format, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -19,6 +20,9 @@ pub struct Args {
     /// Names for INPUT's columns in order (`-` skips one), e.g. t,ax,ay,az.
     #[arg(long, value_delimiter = ',')]
     columns: Vec<String>,
+    /// Sampling rate in Hz of a log without a time column (then t is written from it).
+    #[arg(long)]
+    rate: Option<f64>,
     /// The CSV file to write: t (when INPUT has it), ax, ay, az in m/s².
     #[arg(long)]
     out: PathBuf,
@@ -30,36 +34,25 @@ pub struct Args {
 /// Runs `accelcal apply`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cal = read_calibration(&a.calibration)?;
-    let mut table = Table::read(&a.input, a.format)?;
-    if table.columns.iter().all(|c| c.parse::<usize>().is_ok()) && a.columns.is_empty() {
-        // Headerless text: imu_tk's `t ax ay az` when four columns, else `ax ay az …`.
-        let names: &[&str] = if table.columns.len() == 4 {
-            &["t", "ax", "ay", "az"]
-        } else {
-            &["ax", "ay", "az"]
-        };
-        table.rename(&names.iter().map(|s| s.to_string()).collect::<Vec<_>>())?;
-    } else {
-        table.rename(&a.columns)?;
-    }
-    let [x, y, z] = ["ax", "ay", "az"].map(|c| table.numeric(c));
-    let (x, y, z) = (x?, y?, z?);
-    let t = if table.has("t") {
-        Some(table.numeric("t")?)
-    } else {
-        None
-    };
+    let log = read_log(
+        &a.input,
+        &LogFormat {
+            format: Some(a.format),
+            columns: a.columns.clone(),
+            rate: a.rate,
+        },
+    )?;
+    let t = log.t.as_ref();
     let inv = Inverse::new(&cal.coefficients)?;
     let mut out = String::from(if t.is_some() {
         "t,ax,ay,az\n"
     } else {
         "ax,ay,az\n"
     });
-    for j in 0..x.len() {
-        let n = nalgebra::Vector3::new(x[j], y[j], z[j]);
+    for (j, n) in log.accel.iter().enumerate() {
         let a_g = inv
-            .apply(&n)
-            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", table.file, table.line(j)))?;
+            .apply(n)
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", log.file, log.lines[j]))?;
         let a_ms2 = a_g * cal.g_local;
         if let Some(t) = &t {
             let _ = write!(out, "{},", t[j]);
@@ -69,7 +62,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     write_file(&a.out, &out, a.force)?;
     eprintln!(
         "accelcal: {} readings calibrated ({} model, g = {} m/s²) -> {}",
-        x.len(),
+        log.len(),
         cal.model,
         cal.g_local,
         a.out.display()

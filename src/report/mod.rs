@@ -14,9 +14,9 @@ use std::path::Path;
 /// Writes every output of `e` into `dir` (created if missing), each file written new and
 /// renamed into place; existing files are refused unless `force`.
 pub fn write_report(e: &experiment::Experiment, dir: &Path, force: bool) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| accelcal::Error::Io {
+    std::fs::create_dir_all(dir).map_err(|error| accelcal::Error::Io {
         path: dir.to_path_buf(),
-        source,
+        error,
     })?;
     let mut files: Vec<(&str, String)> = vec![
         ("report.md", markdown::report(e)),

@@ -47,12 +47,12 @@ pub enum Error {
     #[error("{0}: already exists (use --force to replace it)")]
     Exists(PathBuf),
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The operating system's error (not a `source`: the message already shows it).
+        error: std::io::Error,
     },
     /// The coefficients cannot calibrate a reading.
     #[error(transparent)]

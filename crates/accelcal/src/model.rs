@@ -35,6 +35,8 @@ pub struct Inverse {
     m_inv: Matrix3<f64>,
     bias: Vector3<f64>,
     k2: Vector3<f64>,
+    /// M⁻¹·diag(K2), the quadratic term's share of each fixed-point step.
+    m_inv_k2: Matrix3<f64>,
     /// ‖M⁻¹·diag(2·K2)‖∞: times |A|∞ it bounds the fixed point's contraction factor.
     contraction: f64,
     newton: bool,
@@ -51,15 +53,18 @@ impl Inverse {
         let k = c.k();
         let k2 = c.k2();
         let ratio = (0..3).map(|i| (k2[i] / k[i]).abs()).fold(0.0_f64, f64::max);
-        let contraction = (m_inv * Matrix3::from_diagonal(&(2.0 * k2)))
-            .row_iter()
-            .map(|r| r.abs().sum())
-            .fold(0.0_f64, f64::max);
+        let m_inv_k2 = m_inv * Matrix3::from_diagonal(&k2);
+        let contraction = 2.0
+            * m_inv_k2
+                .row_iter()
+                .map(|r| r.abs().sum())
+                .fold(0.0_f64, f64::max);
         Ok(Inverse {
             m,
             m_inv,
             bias: k.component_mul(&c.a0()),
             k2,
+            m_inv_k2,
             contraction,
             newton: 2.0 * ratio > NEWTON_ABOVE,
         })
@@ -78,35 +83,65 @@ impl Inverse {
     /// Specific force Â (g) that produces the raw reading `n`.
     pub fn apply(&self, n: &Vector3<f64>) -> Result<Vector3<f64>, InverseError> {
         let linear = n - self.bias;
-        let mut a = self.m_inv * linear;
+        let a_lin = self.m_inv * linear;
         if self.contraction == 0.0 {
             // No quadratic term: the linear solve is exact.
-            return Ok(a);
+            return Ok(a_lin);
         }
-        for _ in 0..MAX_STEPS {
-            let next = if self.newton {
-                let f = self.m * a + self.k2.component_mul(&a.component_mul(&a)) - linear;
-                let j = self.jacobian_at(&a);
-                match j.try_inverse() {
-                    Some(j_inv) => a - j_inv * f,
-                    None => break,
-                }
-            } else {
-                self.m_inv * (linear - self.k2.component_mul(&a.component_mul(&a)))
-            };
-            let change = (next - a).amax();
-            a = next;
-            let scale = a.amax().max(1.0);
-            // With contraction factor ρ the remaining error is at most ρ/(1 − ρ)·change; for the
-            // fixed point ρ ≤ ‖M⁻¹·diag(2K2)‖∞·|A|∞ (≈ 5e-7 for Table 2), so one step of
-            // 1e-7 g already leaves < 1e-15 g and the step that would confirm it is skipped.
-            let rho = if self.newton {
-                1.0
-            } else {
-                self.contraction * scale
-            };
+        if self.newton {
+            return self.apply_newton(n, &linear, a_lin);
+        }
+        // A ← M⁻¹·(N − K⊙A0) − M⁻¹·diag(K2)·A², with the second product precomputed. Written
+        // on plain floats: this loop is the hot path of every swarm evaluation.
+        let p = &self.m_inv_k2;
+        let (lx, ly, lz) = (a_lin.x, a_lin.y, a_lin.z);
+        let step = |x: f64, y: f64, z: f64| {
+            let (x2, y2, z2) = (x * x, y * y, z * z);
+            (
+                lx - (p.m11 * x2 + p.m12 * y2 + p.m13 * z2),
+                ly - (p.m21 * x2 + p.m22 * y2 + p.m23 * z2),
+                lz - (p.m31 * x2 + p.m32 * y2 + p.m33 * z2),
+            )
+        };
+        // Two steps always: for any real sensor (ρ ≈ 1e-6) they reach 1e-15 g, and checking
+        // only after the second keeps the loop short.
+        let (mut x, mut y, mut z) = step(lx, ly, lz);
+        for _ in 1..MAX_STEPS {
+            let (nx, ny, nz) = step(x, y, z);
+            let change = (nx - x).abs().max((ny - y).abs()).max((nz - z).abs());
+            (x, y, z) = (nx, ny, nz);
+            let scale = x.abs().max(y.abs()).max(z.abs()).max(1.0);
+            // With contraction factor ρ ≤ ‖M⁻¹·diag(2K2)‖∞·|A|∞ (≈ 5e-7 for Table 2) the error
+            // left after a step is at most ρ/(1 − ρ)·change.
+            let rho = self.contraction * scale;
             if change <= TOLERANCE * scale || (rho < 0.5 && change * rho <= 0.5 * TOLERANCE * scale)
             {
+                return Ok(Vector3::new(x, y, z));
+            }
+            if !change.is_finite() {
+                break;
+            }
+        }
+        Err(InverseError::NoConvergence([n.x, n.y, n.z]))
+    }
+
+    /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (SPEC §2).
+    #[cold]
+    fn apply_newton(
+        &self,
+        n: &Vector3<f64>,
+        linear: &Vector3<f64>,
+        mut a: Vector3<f64>,
+    ) -> Result<Vector3<f64>, InverseError> {
+        for _ in 0..MAX_STEPS {
+            let f = self.m * a + self.k2.component_mul(&a.component_mul(&a)) - linear;
+            let Some(j_inv) = self.jacobian_at(&a).try_inverse() else {
+                break;
+            };
+            let next = a - j_inv * f;
+            let change = (next - a).amax();
+            a = next;
+            if change <= TOLERANCE * a.amax().max(1.0) {
                 return Ok(a);
             }
             if !change.is_finite() {

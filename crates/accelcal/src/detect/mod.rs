@@ -198,10 +198,11 @@ pub struct Detector<'a> {
 /// three steps means samples were lost.
 const GAP_STEPS: f64 = 3.0;
 
-/// An interval is stuck on an axis when at least this share of its samples (and at least
-/// three) sit exactly on that axis's extreme over the whole log. A quiet pose at +1 g reaches
-/// the log's maximum in a few noise tails at most; clipping puts most samples there.
-const STUCK_SHARE: f64 = 0.05;
+/// An interval is stuck on an axis when at least half of its samples sit exactly on that
+/// axis's extreme over the whole log. A quiet pose reaches the log's extreme in noise tails at
+/// most (hand turns overshoot 1 g), even on coarsely quantized data, while clipping a pose
+/// one noise σ beyond full scale already puts 84 % of its samples there.
+const STUCK_SHARE: f64 = 0.5;
 
 /// Samples per block of the edge refinement, and how many of the block mean's standard errors
 /// mark motion: 4 standard errors is crossed by noise alone about once in 10⁴ blocks per axis,

@@ -53,9 +53,9 @@ pub fn to_json(c: &Calibration) -> Value {
 /// Reads a calibration file; every missing or malformed field is an error naming it.
 pub fn read_calibration(path: &Path) -> Result<Calibration> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     parse_calibration(&file, &text)
 }

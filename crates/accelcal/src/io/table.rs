@@ -42,9 +42,9 @@ impl Table {
     /// Reads `path` in `format`.
     pub fn read(path: &Path, format: Format) -> Result<Table> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Table::parse(&file, &text, format)
     }

@@ -13,9 +13,9 @@ pub fn write_new(path: &Path, bytes: &[u8], force: bool) -> Result<()> {
     if path.exists() && !force {
         return Err(Error::Exists(path.to_path_buf()));
     }
-    let io_err = |source| Error::Io {
+    let io_err = |error| Error::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
