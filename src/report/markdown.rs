@@ -167,7 +167,7 @@ fn position_table(out: &mut String, e: &Experiment, method: &str) {
 
 fn cost_table(out: &mut String, e: &Experiment) {
     out.push_str(
-        "\n| setup / method | evaluations per run | wall time of all runs |\n|---|---|---|\n",
+        "\n| setup / method | evaluations per run | wall time of all runs (s) |\n|---|---|---|\n",
     );
     for s in &e.setups {
         for m in &s.methods {
@@ -175,11 +175,15 @@ fn cost_table(out: &mut String, e: &Experiment) {
                 m.evaluations.iter().sum::<u64>() as f64 / m.evaluations.len().max(1) as f64;
             let _ = writeln!(
                 out,
-                "| {} / {} | {:.0} | see timing.json |",
-                s.key, m.method, per_run
+                "| {} / {} | {:.0} | {:.2} |",
+                s.key, m.method, per_run, m.seconds
             );
         }
     }
+    out.push_str(
+        "\nWall times vary from run to run and machine to machine; they are also in `timing.json` \
+         (not in `results.json`, which is byte-identical for the same seed).\n",
+    );
 }
 
 /// The whole report.
