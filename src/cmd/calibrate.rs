@@ -4,6 +4,8 @@ use crate::output::{usage, warn, write_file};
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::io::{read_positions, to_json};
 use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
+use accelcal::strategy::four_phase::SwarmKind;
+use accelcal::strategy::swarm::{SwarmMethod, calibrate_swarm};
 use std::path::PathBuf;
 
 /// Identification methods.
@@ -13,6 +15,27 @@ pub enum Method {
     Lm,
     /// The conventional turntable calibration (needs known orientations).
     Turntable,
+    /// The paper's four-phase scheme with NAFSA (paper15), averaged over --runs.
+    Nafsa,
+    /// The four-phase scheme with OAFSA.
+    Oafsa,
+    /// The four-phase scheme with SAFSA.
+    Safsa,
+    /// One NAFSA over every gauge12/gauge9 coefficient in whitened coordinates (SPEC §6.2).
+    NafsaJoint,
+}
+
+impl Method {
+    /// The swarm scheme of a swarm method (None for lm and turntable).
+    fn swarm(self, model: Option<Model>) -> Option<SwarmMethod> {
+        match self {
+            Method::Lm | Method::Turntable => None,
+            Method::Nafsa => Some(SwarmMethod::FourPhase(SwarmKind::Nafsa)),
+            Method::Oafsa => Some(SwarmMethod::FourPhase(SwarmKind::Oafsa)),
+            Method::Safsa => Some(SwarmMethod::FourPhase(SwarmKind::Safsa)),
+            Method::NafsaJoint => Some(SwarmMethod::Joint(model.unwrap_or(Model::Gauge12))),
+        }
+    }
 }
 
 /// Options of `accelcal calibrate`.
@@ -27,6 +50,13 @@ pub struct Args {
     /// Identification method.
     #[arg(long, value_enum, default_value = "lm")]
     method: Method,
+    /// Monte Carlo runs of a swarm method (default 100 for the four-phase swarms, 1 for
+    /// nafsa-joint).
+    #[arg(long)]
+    runs: Option<u64>,
+    /// Seed of a swarm method's random streams.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Local gravity in m/s² (what 1 g means when the calibration is applied).
     #[arg(long = "g", default_value_t = G_LOCAL)]
     g_local: f64,
@@ -75,6 +105,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )?,
         Method::Turntable => {
             calibrate_turntable(&positions, a.model.unwrap_or(Model::Paper15), &units)?
+        }
+        swarm_method => {
+            let swarm = swarm_method.swarm(a.model).expect("a swarm method");
+            if swarm_method != Method::NafsaJoint && a.model.is_some_and(|m| m != Model::Paper15) {
+                return usage(
+                    "the four-phase swarm scheme fits paper15; use --model paper15 or nafsa-joint",
+                );
+            }
+            let runs = a.runs.unwrap_or(if swarm_method == Method::NafsaJoint {
+                1
+            } else {
+                100
+            });
+            eprintln!(
+                "accelcal: {} with {runs} runs, seed {}",
+                swarm.name(),
+                a.seed
+            );
+            calibrate_swarm(&positions, swarm, runs, a.seed, &units)?
         }
     };
     for w in &outcome.warnings {
@@ -169,7 +218,18 @@ impl LogOptions {
         {
             return Ok(true);
         }
-        let table = accelcal::io::Table::read(input, accelcal::io::Format::Auto)?;
+        // The first data line decides; parsing the whole file twice would double the time of
+        // a log calibration.
+        let text = std::fs::read_to_string(input).map_err(|error| accelcal::Error::Io {
+            path: input.to_path_buf(),
+            error,
+        })?;
+        let head: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
+        let table = accelcal::io::Table::parse(
+            &input.display().to_string(),
+            &head,
+            accelcal::io::Format::Auto,
+        )?;
         let headerless = table.columns.iter().all(|c| c.parse::<usize>().is_ok());
         Ok(headerless || table.has("t"))
     }

@@ -4,3 +4,4 @@ pub mod direct;
 pub mod four_phase;
 pub mod joint;
 pub mod monte_carlo;
+pub mod swarm;
