@@ -114,7 +114,13 @@ impl Information {
                 if n > 0.0 { n } else { 1.0 }
             })
             .collect();
-        let mut js = j.clone();
+        // With fewer rows than columns the SVD would return only m singular values and hide
+        // the null space; zero rows change nothing in JᵀJ and make it visible.
+        let mut js = if j.nrows() < p {
+            j.clone().resize_vertically(p, 0.0)
+        } else {
+            j.clone()
+        };
         for (c, s) in scale.iter().enumerate() {
             js.column_mut(c).scale_mut(1.0 / s);
         }
@@ -248,6 +254,15 @@ mod tests {
         }
         let arcsec = g.angle().to_degrees() * 3600.0;
         assert!((arcsec - 146.521).abs() < 1e-3, "{arcsec}");
+    }
+
+    #[test]
+    fn fewer_rows_than_coefficients_is_rank_deficient() {
+        // A Vandermonde matrix: full row rank 6, so exactly three null directions.
+        let j = DMatrix::from_fn(6, 9, |r, c| (1.0 + r as f64 / 5.0).powi(c as i32));
+        let info = Information::new(&j, &(0..9).collect::<Vec<_>>());
+        assert!(info.is_rank_deficient());
+        assert_eq!(info.null_directions.len(), 3);
     }
 
     #[test]

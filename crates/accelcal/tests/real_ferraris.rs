@@ -145,13 +145,14 @@ fn gravity_norm_fit_of_six_positions_is_refused() {
         p.known = None;
     }
     let err = lm::fit(&positions, Model::Gauge9, &Coefficients([0.0; COUNT])).unwrap_err();
-    println!("{err}");
-    // lm::fit checks the count (p + 3 = 12 positions) before it builds JᵀJ.
-    assert!(matches!(err, Error::Data(_)) && err.to_string().contains("too few"));
+    // Six residuals cannot fix nine unknowns: the rank error names what they cannot determine.
+    let Error::RankDeficient { names, .. } = &err else {
+        panic!("expected the rank error, got {err}");
+    };
+    assert!(!names.is_empty() && names.len() <= 9, "{names:?}");
+    assert!(err.to_string().contains("cannot determine"), "{err}");
     assert!(err.is_bad_input());
-    // And the 6×9 Jacobian itself has rank 6 < 9: six residuals cannot fix nine unknowns.
-    // (gauge::Information, built from the 6 singular values a 6×9 SVD returns, would not see
-    // the 3-dimensional null space; lm::fit never gets there because of the count check.)
+    // The 6×9 Jacobian itself has rank 6 < 9.
     let start =
         accelcal::solve::data_start(&positions.readings(), &Coefficients([0.0; COUNT])).unwrap();
     let j =

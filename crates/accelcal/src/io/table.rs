@@ -28,14 +28,31 @@ impl std::str::FromStr for Format {
     }
 }
 
-/// A table: named columns of text cells, each row with its line number in the file.
+/// A table: named columns, each row with its line number in the file.
 #[derive(Clone, Debug)]
 pub struct Table {
     /// The file, as named by the user.
     pub file: String,
     /// Column names (from the header, from `--columns`, or "1", "2", … for headerless text).
     pub columns: Vec<String>,
-    rows: Vec<(usize, csv::StringRecord)>,
+    /// 1-based line number of every data row.
+    lines: Vec<usize>,
+    cells: Cells,
+}
+
+/// How the cells are held.
+#[derive(Clone, Debug)]
+enum Cells {
+    /// CSV: the text of every row, parsed when a column is asked for (a CSV may hold text
+    /// columns, like imucal's `part`).
+    Text(Vec<csv::StringRecord>),
+    /// Headerless text: numbers only, parsed once at read time (a 51 000-row log is read in a
+    /// few milliseconds), row-major. A cell that is not a finite number is stored as NaN and
+    /// the first such cell of each column is kept for its error message.
+    Numbers {
+        values: Vec<f64>,
+        first_bad: Vec<Option<(usize, String)>>,
+    },
 }
 
 impl Table {
@@ -93,6 +110,7 @@ impl Table {
             .map(str::to_string)
             .collect();
         let mut rows = Vec::new();
+        let mut lines = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| {
                 let line = e.position().map_or(0, |p| p.line() as usize);
@@ -107,44 +125,70 @@ impl Table {
             if record.iter().all(str::is_empty) {
                 continue;
             }
-            rows.push((line, record));
+            lines.push(line);
+            rows.push(record);
         }
         Ok(Table {
             file: file.to_string(),
             columns,
-            rows,
+            lines,
+            cells: Cells::Text(rows),
         })
     }
 
     fn parse_text(file: &str, text: &str) -> Result<Table> {
-        let mut rows = Vec::new();
+        // About one number per 8 bytes of text: reserve once instead of growing.
+        let mut values = Vec::with_capacity(text.len() / 8 + 1);
+        let mut lines = Vec::with_capacity(text.len() / 32 + 1);
+        let mut first_bad: Vec<Option<(usize, String)>> = Vec::new();
         let mut width = None;
         for (i, line) in text.lines().enumerate() {
             let line_no = i + 1;
-            let body = line.split('#').next().unwrap_or("").trim();
-            if body.is_empty() {
+            let body = match line.as_bytes().iter().position(|&b| b == b'#') {
+                Some(at) => &line[..at],
+                None => line,
+            };
+            let mut count = 0;
+            for (col, cell) in body.split_ascii_whitespace().enumerate() {
+                let v = match parse_number(cell) {
+                    Some(v) if v.is_finite() => v,
+                    _ => {
+                        if first_bad.len() <= col {
+                            first_bad.resize(col + 1, None);
+                        }
+                        if first_bad[col].is_none() {
+                            first_bad[col] = Some((lines.len(), cell.to_string()));
+                        }
+                        f64::NAN
+                    }
+                };
+                values.push(v);
+                count += 1;
+            }
+            if count == 0 {
                 continue;
             }
-            let record: csv::StringRecord = body.split_whitespace().collect();
             match width {
-                None => width = Some(record.len()),
-                Some(w) if w != record.len() => {
+                None => width = Some(count),
+                Some(w) if w != count => {
                     return Err(Error::Input {
                         file: file.to_string(),
                         line: line_no,
-                        column: (record.len().min(w) + 1).to_string(),
-                        message: format!("{} fields, but the first row has {w}", record.len()),
+                        column: (count.min(w) + 1).to_string(),
+                        message: format!("{count} fields, but the first row has {w}"),
                     });
                 }
                 _ => {}
             }
-            rows.push((line_no, record));
+            lines.push(line_no);
         }
-        let columns = (1..=width.unwrap_or(0)).map(|k| k.to_string()).collect();
+        let width = width.unwrap_or(0);
+        first_bad.resize(width, None);
         Ok(Table {
             file: file.to_string(),
-            columns,
-            rows,
+            columns: (1..=width).map(|k| k.to_string()).collect(),
+            lines,
+            cells: Cells::Numbers { values, first_bad },
         })
     }
 
@@ -173,12 +217,12 @@ impl Table {
 
     /// Number of data rows.
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.lines.len()
     }
 
     /// True when the table has no data rows.
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.lines.is_empty()
     }
 
     /// True when a column of this name exists.
@@ -207,46 +251,152 @@ impl Table {
 
     /// Line number in the file of data row `row`.
     pub fn line(&self, row: usize) -> usize {
-        self.rows[row].0
+        self.lines[row]
     }
 
     /// The column `name` as finite numbers; an error names the first bad cell.
     pub fn numeric(&self, name: &str) -> Result<Vec<f64>> {
         let col = self.require(name)?;
-        let mut out = Vec::with_capacity(self.rows.len());
-        for (line, record) in &self.rows {
-            let cell = record.get(col).unwrap_or("");
-            let bad = |message: String| Error::Input {
+        let bad = |row: usize, cell: &str| {
+            let message = if cell.parse::<f64>().is_ok() {
+                format!("'{cell}' is not a finite number")
+            } else {
+                format!("'{cell}' is not a number")
+            };
+            Error::Input {
                 file: self.file.clone(),
-                line: *line,
+                line: self.lines[row],
                 column: name.to_string(),
                 message,
-            };
-            let v: f64 = cell
-                .parse()
-                .map_err(|_| bad(format!("'{cell}' is not a number")))?;
-            if !v.is_finite() {
-                return Err(bad(format!("'{cell}' is not a finite number")));
             }
-            out.push(v);
+        };
+        match &self.cells {
+            Cells::Numbers { values, first_bad } => {
+                if let Some((row, cell)) = &first_bad[col] {
+                    return Err(bad(*row, cell));
+                }
+                let width = self.columns.len();
+                Ok(values.iter().skip(col).step_by(width).copied().collect())
+            }
+            Cells::Text(rows) => rows
+                .iter()
+                .enumerate()
+                .map(|(row, record)| {
+                    let cell = record.get(col).unwrap_or("");
+                    match cell.parse::<f64>() {
+                        Ok(v) if v.is_finite() => Ok(v),
+                        _ => Err(bad(row, cell)),
+                    }
+                })
+                .collect(),
         }
-        Ok(out)
     }
 
-    /// The column `name` as text cells.
+    /// The column `name` as text cells (CSV tables; a headerless text table holds numbers only).
     pub fn text(&self, name: &str) -> Result<Vec<&str>> {
         let col = self.require(name)?;
-        Ok(self
-            .rows
-            .iter()
-            .map(|(_, r)| r.get(col).unwrap_or(""))
-            .collect())
+        match &self.cells {
+            Cells::Text(rows) => Ok(rows.iter().map(|r| r.get(col).unwrap_or("")).collect()),
+            Cells::Numbers { .. } => Err(Error::File {
+                file: self.file.clone(),
+                message: format!(
+                    "column '{name}' holds numbers, not labels (a headerless text file)"
+                ),
+            }),
+        }
     }
+}
+
+/// Powers of ten that f64 holds exactly.
+const EXACT_POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a number exactly as `str::parse::<f64>` does, faster for the plain decimals of
+/// sensor logs ("-0.43603"): when all digits fit in 2⁵³ and there are at most 22 after the
+/// point, mantissa / 10^k is one correctly rounded division of two exact numbers (Clinger's
+/// fast path), so the result is bit-identical. Anything else goes to the standard parser.
+fn parse_number(cell: &str) -> Option<f64> {
+    let bytes = cell.as_bytes();
+    let (negative, digits) = match bytes.first() {
+        Some(b'-') => (true, &bytes[1..]),
+        Some(b'+') => (false, &bytes[1..]),
+        _ => (false, bytes),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0usize;
+    let mut fraction = None;
+    for (i, &b) in digits.iter().enumerate() {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+                if count > 15 {
+                    return cell.parse().ok();
+                }
+            }
+            b'.' if fraction.is_none() => fraction = Some(digits.len() - i - 1),
+            _ => return cell.parse().ok(),
+        }
+    }
+    if count == 0 {
+        return cell.parse().ok();
+    }
+    let k = fraction.unwrap_or(0);
+    if k >= EXACT_POWERS_OF_TEN.len() {
+        return cell.parse().ok();
+    }
+    let v = mantissa as f64 / EXACT_POWERS_OF_TEN[k];
+    Some(if negative { -v } else { v })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_number_parsing_is_bit_identical_to_the_standard_parser() {
+        let cases = [
+            "-0.43603",
+            "9.11537",
+            "0",
+            "-0",
+            "12",
+            "1.",
+            ".5",
+            "-.25",
+            "0.1",
+            "0.3",
+            "123456789012345",
+            "1234567890123456",
+            "0.0000000000000000000001",
+            "1e-3",
+            "-9.8e+0",
+            "inf",
+            "NaN",
+            "",
+            "-",
+            ".",
+            "1.2.3",
+            "+7.25",
+            "00012.500",
+        ];
+        for c in cases {
+            let want = c.parse::<f64>().ok();
+            let got = parse_number(c);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{c}");
+        }
+        // Every 5-decimal value of a ±16 g log, as the mpu9150 files print them.
+        for i in (-1_600_000..1_600_000).step_by(7) {
+            let c = format!("{:.5}", i as f64 / 1e5);
+            assert_eq!(
+                parse_number(&c).map(f64::to_bits),
+                c.parse::<f64>().ok().map(f64::to_bits),
+                "{c}"
+            );
+        }
+    }
 
     #[test]
     fn csv_errors_name_file_line_and_column() {

@@ -136,7 +136,17 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
         model
     };
     let readings = positions.readings();
-    check_count(readings.len(), model.dim().min(solve_model.dim()))?;
+    let p = model.dim().min(solve_model.dim());
+    if readings.len() < p {
+        // Fewer residuals than unknowns: say which coefficients the data cannot fix.
+        let start = data_start(&readings, fixed_values)?;
+        let info = information_at(&start, &readings, solve_model.free(), None)?;
+        return Err(Error::RankDeficient {
+            names: info.unobservable_names(),
+            ratio: info.ratio,
+        });
+    }
+    check_count(readings.len(), p)?;
     let mut base = *fixed_values;
     if solve_model == Model::Gauge12 {
         for k in 12..15 {
