@@ -2,23 +2,9 @@
 //! a message naming the file, line and column; never a panic).
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn accelcal(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_accelcal"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
-}
+mod common;
+use common::{accelcal, json, stderr};
 
 #[test]
 fn simulate_calibrate_apply_round_trip() {

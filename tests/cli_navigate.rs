@@ -7,27 +7,9 @@ use accelcal::coefficients::{Coefficients, Model, TABLE2, TABLE3};
 use accelcal::gauge::to_gauge12;
 use accelcal::{Calibration, FitSummary};
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn accelcal(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_accelcal"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn json(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
-}
+mod common;
+use common::{accelcal, json, stderr, stdout};
 
 fn num(v: &serde_json::Value, key: &str) -> f64 {
     v[key]

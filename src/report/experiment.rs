@@ -41,6 +41,14 @@ pub enum Frame {
 }
 
 impl Frame {
+    /// The coefficients compared in this frame: all 15 against Table 2, gauge12's free ones.
+    pub fn compared(self) -> Vec<usize> {
+        match self {
+            Frame::Table2 => (0..COUNT).collect(),
+            Frame::Gauge12 => Model::Gauge12.free().to_vec(),
+        }
+    }
+
     /// Name printed in tables.
     pub fn name(self) -> &'static str {
         match self {
@@ -204,45 +212,61 @@ fn gauge(c: &Coefficients) -> Coefficients {
     to_gauge12(c).map_or(*c, |g| g.coefficients)
 }
 
-struct Job<'a> {
-    method: &'static str,
-    frame: Frame,
-    compared: Vec<usize>,
-    run: &'a (dyn Fn(u64, &mut rand_chacha::ChaCha8Rng) -> (Coefficients, u64, String) + Sync),
-}
+/// One run of a method: its estimate, objective evaluations and why it stopped.
+type Estimate = (Coefficients, u64, String);
 
-fn run_job(settings: &Settings, job: Job, bar: &ProgressBar) -> MethodRuns {
-    let started = Instant::now();
-    bar.set_message(job.method.to_string());
-    let results = repeat(settings.runs, settings.seed, |run, rng| {
-        let out = (job.run)(run, rng);
-        bar.inc(1);
-        out
-    });
-    let truth = match job.frame {
+/// A method's Monte Carlo run `run` with that run's optimizer stream.
+type RunFn<'a> = &'a (dyn Fn(u64, &mut rand_chacha::ChaCha8Rng) -> Estimate + Sync);
+
+/// Runs every method of a setup, compared with the truth in `frame`.
+fn run_setup(
+    settings: &Settings,
+    key: &'static str,
+    description: String,
+    frame: Frame,
+    methods: &[(&'static str, RunFn)],
+    bar: &ProgressBar,
+) -> Setup {
+    let truth = match frame {
         Frame::Table2 => TABLE2,
         Frame::Gauge12 => gauge(&TABLE2),
     };
-    let estimates = results
+    let methods = methods
         .iter()
-        .map(|(c, _, _)| match job.frame {
-            Frame::Table2 => *c,
-            Frame::Gauge12 => gauge(c),
+        .map(|&(method, job)| {
+            let started = Instant::now();
+            bar.set_message(format!("{key}/{method}"));
+            let results = repeat(settings.runs, settings.seed, |run, rng| {
+                let out = job(run, rng);
+                bar.inc(1);
+                out
+            });
+            MethodRuns {
+                method: method.to_string(),
+                frame,
+                truth,
+                estimates: results
+                    .iter()
+                    .map(|(c, _, _)| match frame {
+                        Frame::Table2 => *c,
+                        Frame::Gauge12 => gauge(c),
+                    })
+                    .collect(),
+                compared: frame.compared(),
+                evaluations: results.iter().map(|r| r.1).collect(),
+                stopped_by: count_reasons(results.iter().map(|r| r.2.as_str())),
+                seconds: started.elapsed().as_secs_f64(),
+            }
         })
         .collect();
-    MethodRuns {
-        method: job.method.to_string(),
-        frame: job.frame,
-        truth,
-        estimates,
-        compared: job.compared,
-        evaluations: results.iter().map(|r| r.1).collect(),
-        stopped_by: count_reasons(results.iter().map(|r| r.2.as_str())),
-        seconds: started.elapsed().as_secs_f64(),
+    Setup {
+        key,
+        description,
+        methods,
     }
 }
 
-fn swarm_job(run: &FourPhaseRun) -> (Coefficients, u64, String) {
+fn swarm_job(run: &FourPhaseRun) -> Estimate {
     (
         run.coefficients,
         run.evaluations,
@@ -253,8 +277,6 @@ fn swarm_job(run: &FourPhaseRun) -> (Coefficients, u64, String) {
 /// Runs the whole experiment.
 pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     let mut timing = BTreeMap::new();
-    let all: Vec<usize> = (0..COUNT).collect();
-    let g12 = Model::Gauge12.free().to_vec();
     let config = |swarm| FourPhaseConfig {
         swarm,
         ..FourPhaseConfig::default()
@@ -281,67 +303,11 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
             )
         }
     };
-    let mut setups = Vec::new();
-    let nf_n = paper_noise_free(SwarmKind::Nafsa);
-    let nf_o = paper_noise_free(SwarmKind::Oafsa);
-    setups.push(Setup {
-        key: "paper_noise_free",
-        description:
-            "paper setup: start = Table 2 presets = truth, noise-free data, MCS mode seeds".into(),
-        methods: vec![
-            run_job(
-                settings,
-                Job {
-                    method: "nafsa",
-                    frame: Frame::Table2,
-                    compared: all.clone(),
-                    run: &nf_n,
-                },
-                &bar,
-            ),
-            run_job(
-                settings,
-                Job {
-                    method: "oafsa",
-                    frame: Frame::Table2,
-                    compared: all.clone(),
-                    run: &nf_o,
-                },
-                &bar,
-            ),
-        ],
-    });
-    let pn_n = paper_noisy(SwarmKind::Nafsa);
-    let pn_o = paper_noisy(SwarmKind::Oafsa);
-    setups.push(Setup {
-        key: "paper_noisy",
-        description: format!(
-            "paper setup: start = truth, {} g noise, MCS mode noise (fresh noise every run)",
-            settings.noise_g
-        ),
-        methods: vec![
-            run_job(
-                settings,
-                Job {
-                    method: "nafsa",
-                    frame: Frame::Table2,
-                    compared: all.clone(),
-                    run: &pn_n,
-                },
-                &bar,
-            ),
-            run_job(
-                settings,
-                Job {
-                    method: "oafsa",
-                    frame: Frame::Table2,
-                    compared: all.clone(),
-                    run: &pn_o,
-                },
-                &bar,
-            ),
-        ],
-    });
+    let (nf_n, nf_o) = (
+        paper_noise_free(SwarmKind::Nafsa),
+        paper_noise_free(SwarmKind::Oafsa),
+    );
+    let (pn_n, pn_o) = (paper_noisy(SwarmKind::Nafsa), paper_noisy(SwarmKind::Oafsa));
     let honest_nafsa = |run: u64, rng: &mut rand_chacha::ChaCha8Rng| {
         let readings = noisy_data(settings, run).readings();
         let start = data_start(&readings, &zero).expect("paper24 spans every axis");
@@ -374,18 +340,43 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
             r.stopped_by.name().to_string(),
         )
     };
-    setups.push(Setup {
-        key: "honest",
-        description: format!(
-            "honest setup: start at the data-derived guess (SPEC §5.4), {} g noise, MCS mode noise; compared in gauge12",
-            settings.noise_g
+    let setups = vec![
+        run_setup(
+            settings,
+            "paper_noise_free",
+            "paper setup: start = Table 2 presets = truth, noise-free data, MCS mode seeds".into(),
+            Frame::Table2,
+            &[("nafsa", &nf_n), ("oafsa", &nf_o)],
+            &bar,
         ),
-        methods: vec![
-            run_job(settings, Job { method: "nafsa", frame: Frame::Gauge12, compared: g12.clone(), run: &honest_nafsa }, &bar),
-            run_job(settings, Job { method: "lm", frame: Frame::Gauge12, compared: g12.clone(), run: &honest_lm }, &bar),
-            run_job(settings, Job { method: "nafsa-joint", frame: Frame::Gauge12, compared: g12.clone(), run: &honest_joint }, &bar),
-        ],
-    });
+        run_setup(
+            settings,
+            "paper_noisy",
+            format!(
+                "paper setup: start = truth, {} g noise, MCS mode noise (fresh noise every run)",
+                settings.noise_g
+            ),
+            Frame::Table2,
+            &[("nafsa", &pn_n), ("oafsa", &pn_o)],
+            &bar,
+        ),
+        run_setup(
+            settings,
+            "honest",
+            format!(
+                "honest setup: start at the data-derived guess (SPEC §5.4), {} g noise, MCS mode \
+                 noise; compared in gauge12",
+                settings.noise_g
+            ),
+            Frame::Gauge12,
+            &[
+                ("nafsa", &honest_nafsa),
+                ("lm", &honest_lm),
+                ("nafsa-joint", &honest_joint),
+            ],
+            &bar,
+        ),
+    ];
     bar.finish_and_clear();
     for s in &setups {
         for m in &s.methods {
@@ -394,6 +385,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     }
 
     let started = Instant::now();
+    let (all, g12) = (Frame::Table2.compared(), Frame::Gauge12.compared());
     let gauged = to_gauge12(&TABLE2).expect("Table 2 is regular");
     let truth_readings: Vec<_> = paper24()
         .iter()

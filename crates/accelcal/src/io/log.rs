@@ -103,12 +103,14 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
             message: "the log has no samples".into(),
         });
     }
-    let accel = vectors(table, ["ax", "ay", "az"])?.ok_or_else(|| Error::File {
-        file: table.file.clone(),
-        message: "a log needs the accelerometer columns ax, ay, az (name them with --columns)"
-            .into(),
-    })?;
-    let gyro = vectors(table, ["wx", "wy", "wz"])?;
+    let accel = table
+        .vectors(["ax", "ay", "az"])?
+        .ok_or_else(|| Error::File {
+            file: table.file.clone(),
+            message: "a log needs the accelerometer columns ax, ay, az (name them with --columns)"
+                .into(),
+        })?;
+    let gyro = table.vectors(["wx", "wy", "wz"])?;
     let lines: Vec<usize> = (0..table.len()).map(|r| table.line(r)).collect();
     let (t, timed) = match (table.has("t"), how.rate) {
         (true, Some(_)) => {
@@ -144,36 +146,6 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
         gyro,
         lines,
     })
-}
-
-/// The three columns `names` as vectors, None when none is present, an error when only some
-/// are.
-fn vectors(table: &Table, names: [&str; 3]) -> Result<Option<Vec<Vector3<f64>>>> {
-    let present = names.iter().filter(|n| table.has(n)).count();
-    if present == 0 {
-        return Ok(None);
-    }
-    if present < 3 {
-        let missing: Vec<_> = names.iter().filter(|n| !table.has(n)).copied().collect();
-        return Err(Error::File {
-            file: table.file.clone(),
-            message: format!(
-                "columns {} go together: missing {}",
-                names.join(", "),
-                missing.join(", ")
-            ),
-        });
-    }
-    let x = table.numeric(names[0])?;
-    let y = table.numeric(names[1])?;
-    let z = table.numeric(names[2])?;
-    Ok(Some(
-        x.iter()
-            .zip(&y)
-            .zip(&z)
-            .map(|((&x, &y), &z)| Vector3::new(x, y, z))
-            .collect(),
-    ))
 }
 
 /// Times must increase strictly (a repeated or backward stamp is a broken log, not a gap), and

@@ -6,50 +6,24 @@ use super::table::{Format, Table};
 use super::write::write_new;
 use crate::error::{Error, Result};
 use crate::positions::{Position, Positions};
-use nalgebra::Vector3;
 use std::fmt::Write;
 use std::path::Path;
 
-/// Reads three columns `names` as vectors, or None when none of them is present. Having only
-/// some of the three is an error.
-fn vectors(table: &Table, names: [&str; 3]) -> Result<Option<Vec<Vector3<f64>>>> {
-    let present = names.iter().filter(|n| table.has(n)).count();
-    if present == 0 {
-        return Ok(None);
-    }
-    if present < 3 {
-        let missing: Vec<_> = names.iter().filter(|n| !table.has(n)).copied().collect();
-        return Err(Error::File {
-            file: table.file.clone(),
-            message: format!(
-                "columns {} go together: missing {}",
-                names.join(", "),
-                missing.join(", ")
-            ),
-        });
-    }
-    let [x, y, z] = names.map(|n| table.numeric(n));
-    let (x, y, z) = (x?, y?, z?);
-    Ok(Some(
-        (0..x.len())
-            .map(|j| Vector3::new(x[j], y[j], z[j]))
-            .collect(),
-    ))
-}
-
 /// Positions from a table with the columns of a positions file.
 pub fn positions_from_table(table: &Table) -> Result<Positions> {
-    let n = vectors(table, ["ax", "ay", "az"])?.ok_or_else(|| Error::File {
-        file: table.file.clone(),
-        message: "a positions file needs the columns ax, ay, az".into(),
-    })?;
+    let n = table
+        .vectors(["ax", "ay", "az"])?
+        .ok_or_else(|| Error::File {
+            file: table.file.clone(),
+            message: "a positions file needs the columns ax, ay, az".into(),
+        })?;
     if n.is_empty() {
         return Err(Error::File {
             file: table.file.clone(),
             message: "no positions (the file has a header but no rows)".into(),
         });
     }
-    let se = vectors(table, ["sx", "sy", "sz"])?;
+    let se = table.vectors(["sx", "sy", "sz"])?;
     if let Some(se) = &se
         && let Some(j) = se.iter().position(|s| s.iter().any(|v| *v <= 0.0))
     {
@@ -60,7 +34,7 @@ pub fn positions_from_table(table: &Table) -> Result<Positions> {
             message: "standard errors must be positive".into(),
         });
     }
-    let known = vectors(table, ["ux", "uy", "uz"])?;
+    let known = table.vectors(["ux", "uy", "uz"])?;
     Ok(Positions {
         items: (0..n.len())
             .map(|j| Position {
@@ -112,6 +86,7 @@ pub fn write_positions(path: &Path, positions: &Positions, force: bool) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     fn parse(text: &str) -> Result<Positions> {
         positions_from_table(&Table::parse("p.csv", text, Format::Csv)?)

@@ -3,6 +3,7 @@
 //! line and the column.
 
 use crate::error::{Error, Result};
+use nalgebra::Vector3;
 use std::path::Path;
 
 /// How a table file is laid out.
@@ -290,6 +291,33 @@ impl Table {
                 })
                 .collect(),
         }
+    }
+
+    /// The three columns `names` as vectors (e.g. ax, ay, az), None when none of them is
+    /// present; having only some of the three is an error.
+    pub fn vectors(&self, names: [&str; 3]) -> Result<Option<Vec<Vector3<f64>>>> {
+        let present = names.iter().filter(|n| self.has(n)).count();
+        if present == 0 {
+            return Ok(None);
+        }
+        if present < 3 {
+            let missing: Vec<_> = names.iter().filter(|n| !self.has(n)).copied().collect();
+            return Err(Error::File {
+                file: self.file.clone(),
+                message: format!(
+                    "columns {} go together: missing {}",
+                    names.join(", "),
+                    missing.join(", ")
+                ),
+            });
+        }
+        let [x, y, z] = names.map(|n| self.numeric(n));
+        let (x, y, z) = (x?, y?, z?);
+        Ok(Some(
+            (0..x.len())
+                .map(|j| Vector3::new(x[j], y[j], z[j]))
+                .collect(),
+        ))
     }
 
     /// The column `name` as text cells (CSV tables; a headerless text table holds numbers only).
