@@ -116,10 +116,20 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
         "ax,ay,az\ninf,2,3\n",
         "inf.csv:2: column 'ax'",
     );
-    let few: String = std::iter::once("ax,ay,az\n".to_string())
-        .chain((0..10).map(|j| format!("{},{},{}\n", j % 2, (j % 3) as f64 - 1.0, 1 - j % 2)))
-        .collect();
-    expect_bad_input(d, "few.csv", &few, "too few for 12 free coefficients");
+    let rows = |m: usize| -> String {
+        std::iter::once("ax,ay,az\n".to_string())
+            .chain((0..m).map(|j| format!("{},{},{}\n", j % 2, (j % 3) as f64 - 1.0, 1 - j % 2)))
+            .collect()
+    };
+    // 12 ≤ m < 15 = p + 3: enough to solve, too few to estimate the noise.
+    expect_bad_input(
+        d,
+        "few.csv",
+        &rows(13),
+        "13 positions are too few for 12 free coefficients",
+    );
+    // m < p: the rank error names what the data cannot fix.
+    expect_bad_input(d, "fewer.csv", &rows(10), "cannot determine");
     let same: String = std::iter::once("ax,ay,az\n".to_string())
         .chain((0..30).map(|j| {
             if j % 2 == 0 {
