@@ -125,6 +125,46 @@ impl Inverse {
         Err(InverseError::NoConvergence([n.x, n.y, n.z]))
     }
 
+    /// Σ_j (|Â_j|² − 1)² over `readings`, as [`Inverse::apply`] would give it, without a
+    /// branch per reading so that readings overlap in the pipeline: every reading takes the
+    /// two fixed-point steps `apply` takes for a real sensor, and the step-size test of `apply`
+    /// is made once for all of them at the end. None when that test fails (strong
+    /// nonlinearity, huge readings, non-finite values): the caller then takes `apply`'s path.
+    pub fn sum_squared_residuals(&self, readings: &[Vector3<f64>]) -> Option<f64> {
+        if self.newton {
+            return None;
+        }
+        let m = &self.m_inv;
+        let p = &self.m_inv_k2;
+        let (mut sum, mut max_change, mut max_abs) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for n in readings {
+            let (lx, ly, lz) = (n.x - self.bias.x, n.y - self.bias.y, n.z - self.bias.z);
+            let x0 = m.m11 * lx + m.m12 * ly + m.m13 * lz;
+            let y0 = m.m21 * lx + m.m22 * ly + m.m23 * lz;
+            let z0 = m.m31 * lx + m.m32 * ly + m.m33 * lz;
+            let step = |x: f64, y: f64, z: f64| {
+                let (x2, y2, z2) = (x * x, y * y, z * z);
+                (
+                    x0 - (p.m11 * x2 + p.m12 * y2 + p.m13 * z2),
+                    y0 - (p.m21 * x2 + p.m22 * y2 + p.m23 * z2),
+                    z0 - (p.m31 * x2 + p.m32 * y2 + p.m33 * z2),
+                )
+            };
+            let (x1, y1, z1) = step(x0, y0, z0);
+            let (x2, y2, z2) = step(x1, y1, z1);
+            let change = (x2 - x1).abs().max((y2 - y1).abs()).max((z2 - z1).abs());
+            max_change = max_change.max(change);
+            max_abs = max_abs.max(x2.abs()).max(y2.abs()).max(z2.abs());
+            let d = x2 * x2 + y2 * y2 + z2 * z2 - 1.0;
+            sum += d * d;
+        }
+        // `apply` stops after its second step when change·ρ ≤ ½·tol·scale with ρ = c·scale < ½;
+        // the scale cancels, so one test on the largest change covers every reading.
+        let rho = self.contraction * max_abs.max(1.0);
+        let converged = rho < 0.5 && max_change * self.contraction <= 0.5 * TOLERANCE;
+        (converged && sum.is_finite()).then_some(sum)
+    }
+
     /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (SPEC §2).
     #[cold]
     fn apply_newton(
@@ -180,6 +220,28 @@ mod tests {
         let a = Vector3::new(0.7, 0.1, -0.7);
         let back = inv.apply(&forward(&c, &a)).unwrap();
         assert!((back - a).amax() < 1e-13);
+    }
+
+    #[test]
+    fn the_batch_sum_equals_the_sum_over_apply() {
+        let readings: Vec<_> = crate::schedule::paper24()
+            .iter()
+            .map(|a| forward(&TABLE2, &(a * 1.001)))
+            .collect();
+        let inv = Inverse::new(&TABLE2).unwrap();
+        let by_apply: f64 = readings
+            .iter()
+            .map(|n| (inv.apply(n).unwrap().norm_squared() - 1.0).powi(2))
+            .sum();
+        assert_eq!(inv.sum_squared_residuals(&readings), Some(by_apply));
+        let mut strong = TABLE2;
+        strong.0[12] = 200.0;
+        assert_eq!(
+            Inverse::new(&strong)
+                .unwrap()
+                .sum_squared_residuals(&readings),
+            None
+        );
     }
 
     #[test]

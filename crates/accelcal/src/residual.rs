@@ -14,12 +14,17 @@ use nalgebra::{DMatrix, Vector3};
 /// nothing. Needs m ≥ 2.
 pub fn sigma(c: &Coefficients, readings: &[Vector3<f64>]) -> Result<f64, InverseError> {
     let inv = Inverse::new(c)?;
-    let mut sum = 0.0;
-    for n in readings {
-        let a = inv.apply(n)?;
-        let d = a.norm_squared() - 1.0;
-        sum += d * d;
-    }
+    let sum = match inv.sum_squared_residuals(readings) {
+        Some(sum) => sum,
+        None => {
+            let mut sum = 0.0;
+            for n in readings {
+                let d = inv.apply(n)?.norm_squared() - 1.0;
+                sum += d * d;
+            }
+            sum
+        }
+    };
     Ok((sum / (readings.len() as f64 - 1.0)).sqrt())
 }
 
@@ -43,7 +48,9 @@ pub fn deltas(
 
 /// w = J_A⁻ᵀ·Â at a calibrated reading: the sensitivity of δ to the model equations.
 fn sensitivity(inv: &Inverse, a: &Vector3<f64>) -> Option<Vector3<f64>> {
-    inv.jacobian_at(a).transpose().lu().solve(a)
+    inv.jacobian_at(a)
+        .try_inverse()
+        .map(|j_inv| j_inv.transpose() * a)
 }
 
 /// ∂δ/∂θ_k for every canonical coefficient k at one calibrated reading `a` (g).
