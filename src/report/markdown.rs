@@ -216,6 +216,12 @@ pub fn report(e: &Experiment) -> String {
         }
     }
     out.push_str("\n## RMS error against the Cramér–Rao bound (honest setup, gauge12)\n");
+    let j = accelcal::strategy::joint::JointConfig::default();
+    let _ = writeln!(
+        out,
+        "\nnafsa-joint settings: {} fish, Visual₀ = {} whitened units (CRLB at σ_ref = {} g), CF ∈ [{}, {}], {} iterations, try_number {}.",
+        j.fish, j.visual, j.sigma_ref, j.cf.0, j.cf.1, j.g_max, j.try_number
+    );
     out.push_str("\nEach run's estimate is mapped into gauge12 and compared with the gauge12 truth; all methods see the same noise draws.\n");
     rms_table(&mut out, e);
     identifiability(&mut out, e);
