@@ -153,7 +153,10 @@ pub fn render_svg(chart: &Chart) -> anyhow::Result<String> {
             ctx.configure_mesh()
                 .x_desc(&chart.x_label)
                 .y_desc(&chart.y_label)
-                .y_label_formatter(&tick_label)
+                .y_label_formatter(&|v| {
+                    // A tick at zero computed as 1e-17 is zero.
+                    tick_label(&if v.abs() < 1e-9 * (y1 - y0) { 0.0 } else { *v })
+                })
                 .draw()?;
             draw_series(&mut ctx, chart, y0..y1)?;
         }
