@@ -158,28 +158,8 @@ fn bad_logs_are_clear_errors_with_exit_code_2() {
 #[test]
 #[ignore]
 fn write_benchmark_log() {
-    use accelcal::coefficients::{COUNT, Coefficients};
-    use accelcal::simulate::noise_rng;
-    use accelcal::simulate_log::{LogSpec, simulate_log};
-    use rand::Rng;
     let path = std::env::var("ACCELCAL_BENCH_LOG").expect("ACCELCAL_BENCH_LOG");
-    let mut c = Coefficients([0.0; COUNT]);
-    c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
-    let mut rng = noise_rng(51, 0);
-    let spec = LogSpec {
-        rate: 100.0,
-        static_s: (0..64).map(|_| rng.random_range(4.0..9.0)).collect(),
-        move_s: (1.0, 3.0),
-        noise_g: 5e-3,
-        gyro_noise: None,
-    };
-    let sim = simulate_log(&c, &spec, &mut rng);
-    let t = sim.log.t.unwrap();
-    assert!(t.len() >= 51_000);
-    let mut out = String::new();
-    for j in 0..51_000 {
-        let a = sim.log.accel[j];
-        out.push_str(&format!("{:.2} {:.5} {:.5} {:.5}\n", t[j], a.x, a.y, a.z));
-    }
-    std::fs::write(path, out).unwrap();
+    let text = accelcal::simulate_log::benchmark_log_text();
+    assert_eq!(text.lines().count(), accelcal::simulate_log::BENCHMARK_ROWS);
+    std::fs::write(path, text).unwrap();
 }

@@ -118,3 +118,30 @@ pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) 
         orientations,
     }
 }
+
+/// Rows of [`benchmark_log_text`]: issue 7's benchmark size.
+pub const BENCHMARK_ROWS: usize = 51_000;
+
+/// The benchmark log: 51 000 rows of `t ax ay az` at 100 Hz (imu_tk's text layout) from a
+/// MEMS-like sensor in m/s² (K ≈ 9.8, biases of 5–20 mg), 64 rests of 4–9 s joined by 1–3 s
+/// turns, 5e-3 g noise per sample. Deterministic.
+pub fn benchmark_log_text() -> String {
+    use std::fmt::Write;
+    let mut c = Coefficients([0.0; crate::coefficients::COUNT]);
+    c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+    let mut rng = crate::simulate::noise_rng(51, 0);
+    let spec = LogSpec {
+        rate: 100.0,
+        static_s: (0..64).map(|_| rng.random_range(4.0..9.0)).collect(),
+        move_s: (1.0, 3.0),
+        noise_g: 5e-3,
+        gyro_noise: None,
+    };
+    let sim = simulate_log(&c, &spec, &mut rng);
+    let t = sim.log.t.unwrap_or_default();
+    let mut out = String::with_capacity(BENCHMARK_ROWS * 32);
+    for (t, a) in t.iter().zip(&sim.log.accel).take(BENCHMARK_ROWS) {
+        let _ = writeln!(out, "{t:.2} {:.5} {:.5} {:.5}", a.x, a.y, a.z);
+    }
+    out
+}
