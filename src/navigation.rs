@@ -124,23 +124,6 @@ impl SensorChain {
     }
 }
 
-/// The accelerometer error function of [`run_static_test`] for the chain of [`SensorChain::new`]
-/// (same arguments and errors): true specific force (m/s², body) → what the navigator receives
-/// (m/s², body). It neither allocates nor recomputes the inverse per call.
-#[allow(
-    dead_code,
-    reason = "API for reproduce's Table 8; the navigate command goes through navigate_coefficients"
-)]
-pub fn accel_error(
-    truth: &Coefficients,
-    identified: &Coefficients,
-    g_local: f64,
-    gauge_rotation: Option<Matrix3<f64>>,
-    bias_g: Vector3<f64>,
-) -> anyhow::Result<impl Fn(Vector3<f64>) -> Vector3<f64> + Copy + Send + Sync> {
-    Ok(SensorChain::new(truth, identified, g_local, gauge_rotation, bias_g)?.error_fn())
-}
-
 /// The result of navigating with one calibration.
 #[derive(Clone, Debug)]
 pub struct NavigationOutcome {
@@ -494,14 +477,15 @@ mod tests {
     #[test]
     fn the_error_function_does_not_allocate() {
         let gauged = to_gauge12(&TABLE2).unwrap();
-        let error = accel_error(
+        let error = SensorChain::new(
             &TABLE2,
             &gauged.coefficients,
             DEFAULT_G_LOCAL,
             Some(gauged.rotation),
             Vector3::new(1e-5, 0.0, 0.0),
         )
-        .unwrap();
+        .unwrap()
+        .error_fn();
         let f = f_up();
         let before = alloc_counter::count();
         let mut sum = Vector3::zeros();
