@@ -127,6 +127,11 @@ fn rms_over_crlb(
 }
 
 fn assert_efficient(ratios: &[(usize, f64)], what: &str) {
+    let shown: Vec<String> = ratios
+        .iter()
+        .map(|&(k, r)| format!("{}={r:.3}", NAMES[k]))
+        .collect();
+    println!("{what} RMS/CRLB: {}", shown.join(" "));
     // An RMS over 1000 draws scatters by about 1/√2000 ≈ 2.2 %; [0.9, 1.1] is over 4σ.
     for &(k, r) in ratios {
         assert!(

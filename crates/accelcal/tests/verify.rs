@@ -117,6 +117,7 @@ fn conventional_verification_spread_matches_error_propagation() {
     }
     for axis in 0..3 {
         let ratio = (var[axis] / predicted[axis]).sqrt();
+        println!("axis {axis}: verification std measured/predicted = {ratio:.4}");
         // Over 1000 seeds of 23-dof variances the RMS scatters by ≈ 0.5 %: ±10 % is generous.
         assert!(
             (ratio - 1.0).abs() < 0.10,
