@@ -198,11 +198,17 @@ where
             }
         }
     }
-    for &x in &chart.markers {
-        ctx.draw_series(LineSeries::new(
+    let marker = RGBColor(255, 127, 14);
+    for (k, &x) in chart.markers.iter().enumerate() {
+        let line = ctx.draw_series(LineSeries::new(
             vec![(x, y_span.start), (x, y_span.end)],
-            RGBColor(120, 120, 120).stroke_width(1),
+            marker.stroke_width(2),
         ))?;
+        if k == 0 {
+            line.label("re-initialization").legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], marker.stroke_width(2))
+            });
+        }
     }
     ctx.configure_series_labels()
         .background_style(WHITE.mix(0.8))
