@@ -88,10 +88,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.out.exists() && !a.force {
         return Err(accelcal::Error::Exists(a.out.clone()).into());
     }
-    if a.log.is_log(&a.input)? {
+    let positions = if let Some(column) = &a.log.sections {
+        section_positions(&a, column)?
+    } else if a.log.is_log(&a.input)? {
         return calibrate_log(&a);
-    }
-    let positions = read_positions(&a.input)?;
+    } else {
+        read_positions(&a.input)?
+    };
     let units = Units {
         output_unit: a.unit.clone(),
         g_local: a.g_local,
@@ -99,7 +102,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let outcome = match a.method {
         Method::Lm => calibrate_lm(
             &positions,
-            a.model.unwrap_or(Model::Gauge12),
+            // Sections come from a log: K2 is not identifiable from a handful of poses.
+            a.model.unwrap_or(if a.log.sections.is_some() {
+                Model::Gauge9
+            } else {
+                Model::Gauge12
+            }),
             &Coefficients([0.0; COUNT]),
             &units,
         )?,
@@ -194,6 +202,11 @@ pub struct LogOptions {
     /// Print one line per static interval.
     #[arg(long)]
     verbose: bool,
+    /// Take the static positions from this column of section labels instead of detecting
+    /// them (imucal's `part`: x_p, x_a, …; or +x, -x, …), each with its nominal orientation,
+    /// e.g. for `--method turntable --model linear12` on a Ferraris session.
+    #[arg(long)]
+    sections: Option<String>,
 }
 
 impl LogOptions {
@@ -215,6 +228,7 @@ impl LogOptions {
             || self.init_static.is_some()
             || self.plot.is_some()
             || self.verbose
+            || self.sections.is_some()
         {
             return Ok(true);
         }
@@ -256,6 +270,26 @@ pub(crate) fn raw_norm_errors(
         .iter()
         .map(|n| (n.norm() / scale - 1.0) * units.g_local)
         .collect())
+}
+
+/// Fewest samples a labelled section may have (0.1 s at 100 Hz): fewer is a mislabel.
+const MIN_SECTION_SAMPLES: usize = 10;
+
+/// The positions of a log's labelled sections (`--sections COLUMN`).
+fn section_positions(a: &Args, column: &str) -> anyhow::Result<accelcal::Positions> {
+    let how = a.log.log_format();
+    let mut table =
+        accelcal::io::Table::read(&a.input, how.format.unwrap_or(accelcal::io::Format::Auto))?;
+    let log = accelcal::io::log::log_from_table(&mut table, &how)?;
+    let labels = table.text(column)?;
+    let positions =
+        accelcal::sections::positions_from_sections(&log, &labels, MIN_SECTION_SAMPLES)?;
+    eprintln!(
+        "accelcal: {} labelled sections in column '{column}' of {}",
+        positions.len(),
+        a.input.display()
+    );
+    Ok(positions)
 }
 
 /// `accelcal calibrate LOG`: detection, the automatic threshold and the weighted LM fit.

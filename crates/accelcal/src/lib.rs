@@ -14,6 +14,7 @@ pub mod model;
 pub mod positions;
 pub mod residual;
 pub mod schedule;
+pub mod sections;
 pub mod simulate;
 pub mod simulate_log;
 pub mod solve;

@@ -9,10 +9,10 @@
 
 use accelcal::Error;
 use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::mean_and_se;
 use accelcal::io::log::{LogFormat, log_from_table};
 use accelcal::io::{Format, Table};
-use accelcal::positions::{Position, Positions};
+use accelcal::positions::Positions;
+use accelcal::sections::positions_from_sections;
 use accelcal::solve::lm;
 use accelcal::strategy::direct::{Units, calibrate_turntable};
 use nalgebra::{Matrix3, Vector3};
@@ -50,34 +50,26 @@ fn sections() -> Positions {
     };
     let log = log_from_table(&mut table, &how).unwrap();
     let labels = table.text("part").unwrap();
-    let nominal = [
-        ("x_p", Vector3::x()),
-        ("x_a", -Vector3::x()),
-        ("y_p", Vector3::y()),
-        ("y_a", -Vector3::y()),
-        ("z_p", Vector3::z()),
-        ("z_a", -Vector3::z()),
-    ];
-    Positions {
-        items: nominal
-            .iter()
-            .map(|(label, a)| {
-                let samples: Vec<Vector3<f64>> = labels
-                    .iter()
-                    .zip(&log.accel)
-                    .filter(|(l, _)| *l == label)
-                    .map(|(_, n)| *n)
-                    .collect();
-                assert!(samples.len() > 700, "{label}: {}", samples.len());
-                let (n, se) = mean_and_se(&samples);
-                Position {
-                    n,
-                    se: Some(se),
-                    known: Some(*a),
-                }
-            })
-            .collect(),
-    }
+    let mut positions = positions_from_sections(&log, &labels, 700).unwrap();
+    // In SECTIONS order: x_p, x_a, y_p, y_a, z_p, z_a (the file starts with x_a).
+    positions.items.sort_by_key(|p| {
+        let k = p.known.unwrap();
+        let axis = k.iamax();
+        2 * axis + usize::from(k[axis] < 0.0)
+    });
+    let order: Vec<_> = positions.items.iter().map(|p| p.known.unwrap()).collect();
+    assert_eq!(
+        order,
+        [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            -Vector3::y(),
+            Vector3::z(),
+            -Vector3::z()
+        ]
+    );
+    positions
 }
 
 #[test]
