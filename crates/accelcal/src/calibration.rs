@@ -1,6 +1,7 @@
 //! A finished calibration: coefficients, their uncertainty, and how the fit went.
 
 use crate::coefficients::{COUNT, Coefficients, Model, NAMES};
+use crate::gauge::not_identifiable;
 use std::collections::BTreeMap;
 
 /// How a calibration was obtained (the `fit` object of the calibration file, SPEC §9).
@@ -45,7 +46,49 @@ pub struct Calibration {
     pub fit: FitSummary,
 }
 
+/// What the sensor's output means: the unit of its raw readings and the local gravity (m/s²).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Units {
+    /// The raw output unit ("pulse", "count", "m/s^2", …).
+    pub output_unit: String,
+    /// Local gravity (m/s²) that one g stands for.
+    pub g_local: f64,
+}
+
+/// The default local gravity of SPEC §1 (the paper's Tables 5–6), m/s².
+pub const G_LOCAL: f64 = 9.80655;
+
+impl Default for Units {
+    fn default() -> Self {
+        Units {
+            output_unit: "pulse".into(),
+            g_local: G_LOCAL,
+        }
+    }
+}
+
 impl Calibration {
+    /// A calibration of `model` with coefficients `coefficients` and their 1σ `std`: the
+    /// model's fixed coefficients and those whose 1σ exceeds their value are listed.
+    pub fn new(
+        model: Model,
+        units: &Units,
+        coefficients: Coefficients,
+        std: [Option<f64>; COUNT],
+        fit: FitSummary,
+    ) -> Calibration {
+        Calibration {
+            model,
+            g_local: units.g_local,
+            output_unit: units.output_unit.clone(),
+            coefficients,
+            std,
+            fixed: model.fixed(),
+            not_identifiable: not_identifiable(&coefficients, &std, model.free()),
+            fit,
+        }
+    }
+
     /// Names of the fixed coefficients.
     pub fn fixed_names(&self) -> Vec<&'static str> {
         self.fixed.iter().map(|&k| NAMES[k]).collect()

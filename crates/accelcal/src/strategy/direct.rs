@@ -4,31 +4,11 @@
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{Coefficients, Model};
 use crate::error::Result;
-use crate::gauge::not_identifiable;
 use crate::positions::Positions;
 use crate::solve::{fit_quality, lm, turntable};
 use std::collections::BTreeMap;
 
-/// What the sensor's output means: the unit of its raw readings and the local gravity (m/s²).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Units {
-    /// The raw output unit ("pulse", "count", "m/s^2", …).
-    pub output_unit: String,
-    /// Local gravity (m/s²) that one g stands for.
-    pub g_local: f64,
-}
-
-/// The default local gravity of SPEC §1 (the paper's Tables 5–6), m/s².
-pub const G_LOCAL: f64 = 9.80655;
-
-impl Default for Units {
-    fn default() -> Self {
-        Units {
-            output_unit: "pulse".into(),
-            g_local: G_LOCAL,
-        }
-    }
-}
+pub use crate::calibration::{G_LOCAL, Units};
 
 /// A calibration and the warnings its fit produced.
 #[derive(Clone, Debug)]
@@ -51,15 +31,12 @@ pub fn calibrate_lm(
     let std = fit.std();
     let readings = positions.readings();
     let (sigma, residual_rms_g) = fit_quality(&fit.coefficients, &readings)?;
-    let calibration = Calibration {
+    let calibration = Calibration::new(
         model,
-        g_local: units.g_local,
-        output_unit: units.output_unit.clone(),
-        coefficients: fit.coefficients,
+        units,
+        fit.coefficients,
         std,
-        fixed: model.fixed(),
-        not_identifiable: not_identifiable(&fit.coefficients, &std, model.free()),
-        fit: FitSummary {
+        FitSummary {
             method: "lm".into(),
             positions: positions.len(),
             sigma,
@@ -69,7 +46,7 @@ pub fn calibrate_lm(
             runs: 1,
             stopped_by: BTreeMap::from([("converged".to_string(), 1)]),
         },
-    };
+    );
     Ok(Outcome {
         calibration,
         warnings: fit.warnings,
@@ -80,15 +57,12 @@ pub fn calibrate_lm(
 pub fn calibrate_turntable(positions: &Positions, model: Model, units: &Units) -> Result<Outcome> {
     let fit = turntable::fit(positions, model)?;
     let (sigma, residual_rms_g) = fit_quality(&fit.coefficients, &positions.readings())?;
-    let calibration = Calibration {
+    let calibration = Calibration::new(
         model,
-        g_local: units.g_local,
-        output_unit: units.output_unit.clone(),
-        coefficients: fit.coefficients,
-        std: fit.std,
-        fixed: model.fixed(),
-        not_identifiable: not_identifiable(&fit.coefficients, &fit.std, model.free()),
-        fit: FitSummary {
+        units,
+        fit.coefficients,
+        fit.std,
+        FitSummary {
             method: "turntable".into(),
             positions: positions.len(),
             sigma,
@@ -98,7 +72,7 @@ pub fn calibrate_turntable(positions: &Positions, model: Model, units: &Units) -
             runs: 1,
             stopped_by: BTreeMap::from([("solved".to_string(), 1)]),
         },
-    };
+    );
     Ok(Outcome {
         calibration,
         warnings: Vec::new(),

@@ -9,7 +9,6 @@ use super::monte_carlo::{Spread, count_reasons, repeat};
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model};
 use crate::error::{Error, Result};
-use crate::gauge::not_identifiable;
 use crate::positions::Positions;
 use crate::solve::lm::{PAPER15_WARNING, information_at};
 use crate::solve::{check_count, data_start, fit_quality};
@@ -112,15 +111,12 @@ pub fn calibrate_swarm(
             ratio: info.ratio,
         });
     }
-    let calibration = Calibration {
+    let calibration = Calibration::new(
         model,
-        g_local: units.g_local,
-        output_unit: units.output_unit.clone(),
-        coefficients: mean,
+        units,
+        mean,
         std,
-        fixed: model.fixed(),
-        not_identifiable: not_identifiable(&mean, &std, model.free()),
-        fit: FitSummary {
+        FitSummary {
             method: method.name().to_string(),
             positions: positions.len(),
             sigma,
@@ -130,7 +126,7 @@ pub fn calibrate_swarm(
             runs: runs as usize,
             stopped_by: count_reasons(results.iter().map(|r| r.2.as_str())),
         },
-    };
+    );
     Ok(Outcome {
         calibration,
         warnings,
