@@ -192,3 +192,145 @@ fn usage_errors_exit_2() {
     );
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn verify_prints_the_24_position_table_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        accelcal(d, &["simulate", "--noise", "0", "--out", "p.csv"])
+            .status
+            .success()
+    );
+    assert!(
+        accelcal(
+            d,
+            &[
+                "calibrate",
+                "p.csv",
+                "--method",
+                "turntable",
+                "--out",
+                "t.json"
+            ]
+        )
+        .status
+        .success()
+    );
+    let o = accelcal(d, &["verify", "t.json", "--data", "p.csv", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["positions"].as_array().unwrap().len(), 24);
+    // Noise-free data calibrated by the turntable method verify to rounding.
+    for axis in 0..3 {
+        assert!(v["std_mg"][axis].as_f64().unwrap().abs() < 1e-9);
+    }
+    // Fresh noisy data: the 1e-5 g noise alone gives ≈ 0.01 mg per axis.
+    let o = accelcal(
+        d,
+        &["verify", "t.json", "--simulate", "--seed", "4", "--json"],
+    );
+    let v = json(&o);
+    for axis in 0..3 {
+        let s = v["std_mg"][axis].as_f64().unwrap();
+        assert!((0.006..0.016).contains(&s), "{s}");
+    }
+    std::fs::write(d.join("blind.csv"), "ax,ay,az\n1,2,3\n4,5,6\n").unwrap();
+    let o = accelcal(d, &["verify", "t.json", "--data", "blind.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("known orientation"), "{}", stderr(&o));
+}
+
+#[test]
+fn swarm_methods_record_seed_runs_and_stops() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(
+        accelcal(d, &["simulate", "--out", "p.csv"])
+            .status
+            .success()
+    );
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "nafsa",
+            "--runs",
+            "3",
+            "--seed",
+            "9",
+            "--out",
+            "n.json",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cal = json(&o);
+    assert_eq!(cal["model"], "paper15");
+    assert_eq!(
+        (cal["fit"]["seed"].as_u64(), cal["fit"]["runs"].as_u64()),
+        (Some(9), Some(3))
+    );
+    let stops: u64 = cal["fit"]["stopped_by"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(stops, 3);
+    assert!(cal["fit"]["evaluations"].as_u64().unwrap() > 3 * 1000);
+    // The same seed gives the same calibration.
+    let again = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "nafsa",
+            "--runs",
+            "3",
+            "--seed",
+            "9",
+            "--out",
+            "n2.json",
+            "--json",
+        ],
+    );
+    assert_eq!(json(&again)["coefficients"], cal["coefficients"]);
+
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "nafsa-joint",
+            "--out",
+            "j.json",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let joint = json(&o);
+    assert_eq!(joint["model"], "gauge12");
+    // One joint run on the standard case lands within a few CRLB of the gauge12 truth
+    // (reference_values.toml): Kx's CRLB is 0.0029 pulse/g.
+    let kx = joint["coefficients"]["Kx"].as_f64().unwrap();
+    assert!((kx - 701.8875719860443).abs() < 5.0 * 0.0029, "{kx}");
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "nafsa",
+            "--model",
+            "gauge12",
+            "--out",
+            "x.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+}
