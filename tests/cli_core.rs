@@ -334,3 +334,50 @@ fn swarm_methods_record_seed_runs_and_stops() {
     );
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn simulate_and_export_speak_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = accelcal(
+        d,
+        &[
+            "simulate",
+            "--schedule",
+            "random:30",
+            "--seed",
+            "2",
+            "--out",
+            "p.csv",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(
+        (v["positions"].as_u64(), v["seed"].as_u64()),
+        (Some(30), Some(2))
+    );
+    assert_eq!(v["schedule"], "random:30");
+    assert_eq!(
+        std::fs::read_to_string(d.join("p.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        31
+    );
+    assert!(
+        accelcal(d, &["calibrate", "p.csv", "--out", "c.json"])
+            .status
+            .success()
+    );
+    let o = accelcal(d, &["export", "c.json", "--to", "imutk", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["to"], "imutk");
+    // T (3 rows), blank, K (3 rows), blank, b (3 rows); K2 ≠ 0 in gauge12 is dropped with a warning.
+    let text = v["text"].as_str().unwrap();
+    assert_eq!(text.lines().filter(|l| !l.trim().is_empty()).count(), 9);
+    assert_eq!(text.lines().nth(3), Some(""));
+    assert!(!v["warnings"].as_array().unwrap().is_empty());
+}

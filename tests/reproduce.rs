@@ -79,7 +79,10 @@ fn same_seed_gives_byte_identical_results_on_any_thread_count_and_table3_is_comp
         let rel = table["relative_error"][NAMES[k]].as_f64().unwrap();
         assert!((rel - ((want - TABLE2.0[k]) / TABLE2.0[k]).abs()).abs() <= 1e-9 * rel.max(1e-12));
     }
-    let other = reproduce(&tmp.path().join("c"), &["--runs", "3", "--seed", "6"]);
+    let other = reproduce(
+        &tmp.path().join("c"),
+        &["--runs", "3", "--seed", "6", "--json"],
+    );
     assert_ne!(other["table3"], results["table3"]);
 }
 

@@ -28,6 +28,9 @@ pub struct Args {
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
+    /// Print {"to", "text", "warnings"} as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Runs `accelcal export`.
@@ -40,12 +43,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for w in &export.warnings {
         warn(w);
     }
-    match &a.out {
-        Some(path) => {
-            write_file(path, &export.text, a.force)?;
-            eprintln!("accelcal: exported to {}", path.display());
-        }
-        None => print!("{}", export.text),
+    if let Some(path) = &a.out {
+        write_file(path, &export.text, a.force)?;
+        eprintln!("accelcal: exported to {}", path.display());
+    }
+    if a.json {
+        let to = match a.to {
+            Target::Imutk => "imutk",
+            Target::Kalibr => "kalibr",
+        };
+        let v = serde_json::json!({ "to": to, "text": export.text, "warnings": export.warnings });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else if a.out.is_none() {
+        print!("{}", export.text);
     }
     Ok(())
 }

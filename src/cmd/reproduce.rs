@@ -19,6 +19,9 @@ pub struct Args {
     /// Replace existing report files.
     #[arg(long)]
     force: bool,
+    /// Also print results.json on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Runs `accelcal reproduce`.
@@ -42,6 +45,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     e.timing
         .insert("total".into(), started.elapsed().as_secs_f64());
     write_report(&e, &a.out, a.force)?;
+    if a.json {
+        let results = crate::report::results::results_json(&e);
+        println!("{}", serde_json::to_string_pretty(&results)?);
+    }
     eprintln!(
         "accelcal: report written to {}/report.md in {:.1} s",
         a.out.display(),

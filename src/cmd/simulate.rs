@@ -30,6 +30,9 @@ pub struct Args {
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
+    /// Print {"positions", "schedule", "noise_g", "seed", "out"} as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// The true coefficients named by `--truth`.
@@ -58,6 +61,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         warn("noise 0: the file has no standard errors (sx, sy, sz)");
     }
     write_positions(&a.out, &positions, a.force)?;
+    if a.json {
+        let v = serde_json::json!({
+            "positions": positions.len(),
+            "schedule": a.schedule.to_string(),
+            "noise_g": a.noise,
+            "seed": a.seed,
+            "out": a.out.display().to_string(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    }
     eprintln!(
         "accelcal: simulated {} positions ({}, noise {} g, seed {}) -> {}",
         positions.len(),
