@@ -93,18 +93,13 @@ fn print_table(v: &Verification) {
         "#", "Ax_T", "Ay_T", "Az_T", "Ax_c", "Ay_c", "Az_c", "dAx mg", "dAy mg", "dAz mg"
     );
     for (j, p) in v.positions.iter().enumerate() {
+        let cells: Vec<String> = p.row().iter().map(|x| format!("{x:>10.6}")).collect();
         println!(
-            "{:>3} {:>10.6} {:>10.6} {:>10.6}   {:>10.6} {:>10.6} {:>10.6}   {:>10.6} {:>10.6} {:>10.6}",
+            "{:>3} {}   {}   {}",
             j + 1,
-            p.theoretical.x,
-            p.theoretical.y,
-            p.theoretical.z,
-            p.calculated.x,
-            p.calculated.y,
-            p.calculated.z,
-            p.error_mg.x,
-            p.error_mg.y,
-            p.error_mg.z
+            cells[..3].join(" "),
+            cells[3..6].join(" "),
+            cells[6..].join(" ")
         );
     }
     let s = &v.stats;

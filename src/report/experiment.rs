@@ -91,6 +91,11 @@ impl MethodRuns {
         std::array::from_fn(|k| ((mean.0[k] - self.truth.0[k]) / self.truth.0[k]).abs())
     }
 
+    /// Mean objective evaluations per run.
+    pub fn evaluations_per_run(&self) -> f64 {
+        self.evaluations.iter().sum::<u64>() as f64 / self.evaluations.len().max(1) as f64
+    }
+
     /// RMS over runs of (estimate − truth) per coefficient.
     pub fn rms_error(&self) -> [f64; COUNT] {
         let n = self.estimates.len() as f64;

@@ -147,20 +147,8 @@ fn position_table(out: &mut String, e: &Experiment, method: &str) {
     );
     out.push_str("| # | A_x^T | A_y^T | A_z^T | A_x^c | A_y^c | A_z^c | δA_x | δA_y | δA_z |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (j, p) in v.verification.positions.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "| {} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} |",
-            j + 1,
-            p.theoretical.x,
-            p.theoretical.y,
-            p.theoretical.z,
-            p.calculated.x,
-            p.calculated.y,
-            p.calculated.z,
-            p.error_mg.x,
-            p.error_mg.y,
-            p.error_mg.z
-        );
+        let cells: Vec<String> = p.row().iter().map(|x| format!("{x:.6}")).collect();
+        let _ = writeln!(out, "| {} | {} |", j + 1, cells.join(" | "));
     }
     out.push_str("\n</details>\n");
 }
@@ -171,8 +159,7 @@ fn cost_table(out: &mut String, e: &Experiment) {
     );
     for s in &e.setups {
         for m in &s.methods {
-            let per_run =
-                m.evaluations.iter().sum::<u64>() as f64 / m.evaluations.len().max(1) as f64;
+            let per_run = m.evaluations_per_run();
             let _ = writeln!(
                 out,
                 "| {} / {} | {:.0} | {:.2} |",

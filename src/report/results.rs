@@ -23,7 +23,7 @@ fn method_entry(m: &MethodRuns) -> Value {
         "std": keyed(&spread.std, &m.compared),
         "relative_error": keyed(&m.relative_error(), &m.compared),
         "rms_error": keyed(&m.rms_error(), &m.compared),
-        "evaluations_per_run": m.evaluations.iter().sum::<u64>() as f64 / m.evaluations.len().max(1) as f64,
+        "evaluations_per_run": m.evaluations_per_run(),
         "stopped_by": m.stopped_by,
     })
 }
@@ -55,7 +55,7 @@ pub fn results_json(e: &Experiment) -> Value {
                 format!("{}/{}", s.key, m.method),
                 json!({
                     "evaluations_total": m.evaluations.iter().sum::<u64>(),
-                    "evaluations_per_run": m.evaluations.iter().sum::<u64>() as f64 / m.evaluations.len().max(1) as f64,
+                    "evaluations_per_run": m.evaluations_per_run(),
                 }),
             );
         }

@@ -21,6 +21,14 @@ pub struct VerifiedPosition {
     pub error_mg: Vector3<f64>,
 }
 
+impl VerifiedPosition {
+    /// The row of Tables 5–6: theoretical (m/s²), calculated (m/s²), error (mg), x y z each.
+    pub fn row(&self) -> [f64; 9] {
+        let (t, c, e) = (&self.theoretical, &self.calculated, &self.error_mg);
+        [t.x, t.y, t.z, c.x, c.y, c.z, e.x, e.y, e.z]
+    }
+}
+
 /// Mean and sample standard deviation (n − 1) per axis of the errors (mg).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ErrorStats {
