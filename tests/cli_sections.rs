@@ -6,7 +6,7 @@ use common::{accelcal, json, stderr};
 
 const SESSION: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/ferraris/annotated_session.csv"
+    "/data/ferraris/annotated_session.csv"
 );
 
 fn args<'a>(extra: &[&'a str]) -> Vec<&'a str> {

@@ -1,5 +1,5 @@
 //! The paper's published figures that the report prints beside ours, transcribed from
-//! `shared/paper/tables.toml` (a test checks every value against that file).
+//! `data/paper/tables.toml` (a test checks every value against that file).
 
 /// Table 3: relative error of the MCS-NAFSA identification (canonical order).
 pub const TABLE3_RELATIVE_ERROR: [f64; 15] = [
@@ -62,7 +62,7 @@ mod tests {
     fn transcriptions_match_tables_toml() {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../shared/paper/tables.toml"
+            "/data/paper/tables.toml"
         ))
         .unwrap();
         let t: toml::Table = text.parse().unwrap();

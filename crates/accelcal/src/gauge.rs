@@ -216,7 +216,7 @@ mod tests {
     fn reference(section: &str, key: &str) -> Vec<f64> {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/paper/reference_values.toml"
+            "/../../data/paper/reference_values.toml"
         ))
         .unwrap();
         let doc: toml::Table = text.parse().unwrap();

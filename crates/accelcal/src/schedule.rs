@@ -96,7 +96,7 @@ mod tests {
     fn paper24_matches_the_independent_reference() {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/paper/reference_values.toml"
+            "/../../data/paper/reference_values.toml"
         ))
         .unwrap();
         let doc: toml::Table = text.parse().unwrap();

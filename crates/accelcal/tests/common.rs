@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-/// A section of `shared/paper/reference_values.toml` as name → values.
+/// A section of `data/paper/reference_values.toml` as name → values.
 pub fn reference(section: &str, names_key: &str, values_key: &str) -> HashMap<String, f64> {
     let doc = toml_doc("reference_values.toml");
     let sec = &doc[section];
@@ -16,10 +16,10 @@ pub fn reference(section: &str, names_key: &str, values_key: &str) -> HashMap<St
         .collect()
 }
 
-/// A parsed TOML file of `shared/paper/`.
+/// A parsed TOML file of `data/paper/`.
 pub fn toml_doc(file: &str) -> toml::Table {
     let path = format!(
-        "{}/../../../shared/paper/{file}",
+        "{}/../../data/paper/{file}",
         env!("CARGO_MANIFEST_DIR")
     );
     std::fs::read_to_string(&path)

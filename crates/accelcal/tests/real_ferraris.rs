@@ -1,4 +1,4 @@
-//! imucal's Ferraris session 1 (shared/data/ferraris/annotated_session.csv): the six labelled
+//! imucal's Ferraris session 1 (data/ferraris/annotated_session.csv): the six labelled
 //! static sections calibrated with the turntable method (linear12, nominal ±g orientations)
 //! against imucal's published result.
 //!
@@ -22,7 +22,7 @@ const G: f64 = 9.81;
 fn reference() -> (Matrix3<f64>, Matrix3<f64>, Vector3<f64>) {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/ferraris/ref_annotated_session_cal.json"
+        "/../../data/ferraris/ref_annotated_session_cal.json"
     ))
     .unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -36,7 +36,7 @@ fn sections() -> Positions {
     let mut table = Table::read(
         std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/data/ferraris/annotated_session.csv"
+            "/../../data/ferraris/annotated_session.csv"
         )),
         Format::Csv,
     )

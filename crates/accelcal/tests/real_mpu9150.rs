@@ -1,4 +1,4 @@
-//! The five MPU-9150 logs of Mikov et al. (shared/data/mpu9150): detection and calibration
+//! The five MPU-9150 logs of Mikov et al. (data/mpu9150): detection and calibration
 //! against the authors' published table.
 //!
 //! Mapping (their model a_raw = M·a_cal + b, M = [[1+Sx, NOy, NOz], [0, 1+Sy, NOx],
@@ -31,7 +31,7 @@ const TABLE: [[f64; 9]; 5] = [
 
 fn path(i: usize) -> String {
     format!(
-        "{}/../../../shared/data/mpu9150/imu{i}.log",
+        "{}/../../data/mpu9150/imu{i}.log",
         env!("CARGO_MANIFEST_DIR")
     )
 }
