@@ -1,0 +1,74 @@
+"""Type stubs of accelcal's native module: signatures, units and what each call returns."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+"""An (n, 3) array-like: a numpy array, a list of rows, or any object with __array__ (a pandas DataFrame)."""
+
+class Error(ValueError):
+    """Bad input, or data that cannot support the result asked for; the message says which."""
+
+class Calibration:
+    """A calibration: coefficients, their 1-sigma, and how the fit went (the calibration file)."""
+
+    @property
+    def coefficients(self) -> Dict[str, float]:
+        """The 15 coefficients by name: K (raw units per g), A0 (g), E (rad), K2 (raw units per g^2)."""
+    @property
+    def std(self) -> Dict[str, Optional[float]]:
+        """1-sigma of each coefficient, in its unit; None where the model fixes it."""
+    @property
+    def model(self) -> str:
+        """The model fitted: gauge12, gauge9, scale-bias, paper15 or linear12."""
+    @property
+    def unit(self) -> str:
+        """The raw unit of the accelerometer readings (pulse, count, m/s^2, g, ...)."""
+    @property
+    def g(self) -> float:
+        """Local gravity in m/s^2 that one g stands for."""
+    @property
+    def fit(self) -> Dict[str, Any]:
+        """How the fit went: method, positions, sigma (g^2), residual_rms_g (g), evaluations, ..."""
+    @property
+    def not_identifiable(self) -> List[str]:
+        """Names of the coefficients whose 1-sigma exceeds their value."""
+    def apply(self, raw_acc: ArrayLike, raw_gyro: Optional[ArrayLike] = None) -> np.ndarray:
+        """Calibrated specific force in m/s^2, shape (n, 3), of raw accelerometer readings (n, 3)."""
+    def to_json(self) -> str:
+        """The calibration file's text, exactly as `accelcal calibrate` writes it."""
+    @staticmethod
+    def from_json(text: str) -> "Calibration":
+        """A calibration from the text of a calibration file."""
+    def export(self, target: str) -> str:
+        """The text of an export for another tool: "imutk" or "kalibr"."""
+
+def load(path: Union[str, PathLike]) -> Calibration:
+    """Reads a calibration file written by the `accelcal` command."""
+
+def calibrate(
+    acc: ArrayLike,
+    *,
+    gyro: Optional[ArrayLike] = None,
+    t: Optional[ArrayLike] = None,
+    rate: Optional[float] = None,
+    unit: str = "pulse",
+    g: float = 9.80655,
+    model: str = "auto",
+    method: str = "lm",
+    positions: bool = False,
+) -> Calibration:
+    """Calibrates from a raw log (acc (n, 3) raw readings; t in s or rate in Hz) or, with
+    positions=True, from position means (one row per static pose)."""
+
+def detect(
+    acc: ArrayLike,
+    gyro: Optional[ArrayLike] = None,
+    t: Optional[ArrayLike] = None,
+    rate: Optional[float] = None,
+) -> Dict[str, np.ndarray]:
+    """The static intervals a calibration of this log uses: start, end (sample indices, end
+    exclusive), t_start, t_end (s), mean (m, 3) raw reading and se (m, 3) its standard error."""

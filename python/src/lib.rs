@@ -1,0 +1,403 @@
+//! Python bindings of accelcal: numpy arrays in, the library's types through, numpy arrays and
+//! dicts out. Every computation is the Rust library's; this layer only converts and releases
+//! the GIL around the work.
+
+use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
+use accelcal::detect::{DetectOptions, Interval, calibrate_log};
+use accelcal::io::calibration_file::{parse_calibration, read_calibration, to_json};
+use accelcal::io::export;
+use accelcal::io::log::Log;
+use accelcal::model::Inverse;
+use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
+use accelcal::{Calibration, Position, Positions};
+use nalgebra::Vector3;
+use numpy::ndarray::Array2;
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+create_exception!(
+    accelcal,
+    Error,
+    PyValueError,
+    "Bad input, or data that cannot support the result asked for; the message says which."
+);
+
+fn error(message: impl std::fmt::Display) -> PyErr {
+    Error::new_err(message.to_string())
+}
+
+/// An `(n, 3)` array-like as the library's vectors; every value must be finite.
+fn vectors(name: &str, a: &PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<Vec<Vector3<f64>>> {
+    let v = a.as_array();
+    if v.ncols() != 3 {
+        return Err(error(format!(
+            "{name}: expected an array of shape (n, 3), got ({}, {})",
+            v.nrows(),
+            v.ncols()
+        )));
+    }
+    let mut out = Vec::with_capacity(v.nrows());
+    for (row, r) in v.rows().into_iter().enumerate() {
+        if let Some(col) = (0..3).find(|&c| !r[c].is_finite()) {
+            return Err(error(format!(
+                "{name}[{row}, {col}]: {} is not a finite number",
+                r[col]
+            )));
+        }
+        out.push(Vector3::new(r[0], r[1], r[2]));
+    }
+    Ok(out)
+}
+
+/// Vectors as an `(n, 3)` numpy array (the buffer moves to numpy, no copy).
+fn to_array<'py>(py: Python<'py>, v: &[Vector3<f64>]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = v.iter().flat_map(|x| [x.x, x.y, x.z]).collect();
+    Array2::from_shape_vec((v.len(), 3), flat)
+        .expect("n × 3 values")
+        .into_pyarray(py)
+}
+
+fn parse_model(name: &str) -> PyResult<Option<Model>> {
+    if name == "auto" {
+        return Ok(None);
+    }
+    name.parse::<Model>().map(Some).map_err(error)
+}
+
+/// A JSON value as the Python object `json.loads` would give.
+fn to_python<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let json = py.import("json")?;
+    json.call_method1("loads", (v.to_string(),))
+}
+
+/// The log the library reads from a file, built from arrays.
+fn log_of(
+    acc: Vec<Vector3<f64>>,
+    gyro: Option<Vec<Vector3<f64>>>,
+    t: Option<Vec<f64>>,
+    rate: Option<f64>,
+) -> PyResult<Log> {
+    if let Some(g) = &gyro
+        && g.len() != acc.len()
+    {
+        return Err(error(format!(
+            "gyro has {} rows but acc has {}",
+            g.len(),
+            acc.len()
+        )));
+    }
+    let (t, timed) = match (t, rate) {
+        (Some(_), Some(_)) => return Err(error("give either t or rate, not both")),
+        (Some(t), None) => {
+            if t.len() != acc.len() {
+                return Err(error(format!(
+                    "t has {} values but acc has {} rows",
+                    t.len(),
+                    acc.len()
+                )));
+            }
+            if let Some(j) = (1..t.len()).find(|&j| !(t[j] > t[j - 1])) {
+                return Err(error(format!(
+                    "t[{j}] = {} does not increase (t[{}] = {})",
+                    t[j],
+                    j - 1,
+                    t[j - 1]
+                )));
+            }
+            (Some(t), true)
+        }
+        (None, Some(rate)) => {
+            if !(rate > 0.0 && rate.is_finite()) {
+                return Err(error(format!(
+                    "rate must be a positive number of Hz, not {rate}"
+                )));
+            }
+            (
+                Some((0..acc.len()).map(|j| j as f64 / rate).collect()),
+                false,
+            )
+        }
+        (None, None) => (None, false),
+    };
+    let lines = (1..=acc.len()).collect();
+    Ok(Log {
+        file: "<array>".into(),
+        t,
+        timed,
+        accel: acc,
+        gyro,
+        lines,
+    })
+}
+
+/// A calibration: the coefficients, their 1σ, and how the fit went.
+#[pyclass(module = "accelcal", name = "Calibration", frozen)]
+struct PyCalibration {
+    inner: Calibration,
+}
+
+#[pymethods]
+impl PyCalibration {
+    /// The 15 coefficients by name (K in raw units per g, A0 in g, E in rad, K2 in raw units per g²).
+    #[getter]
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, name) in NAMES.iter().enumerate() {
+            d.set_item(*name, self.inner.coefficients.0[k])?;
+        }
+        Ok(d)
+    }
+
+    /// 1σ of each coefficient by name; None where the model fixes it.
+    #[getter]
+    fn std<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, name) in NAMES.iter().enumerate() {
+            d.set_item(*name, self.inner.std[k].filter(|v| v.is_finite()))?;
+        }
+        Ok(d)
+    }
+
+    /// The model's name (gauge12, gauge9, paper15, linear12, …).
+    #[getter]
+    fn model(&self) -> String {
+        self.inner.model.name().to_string()
+    }
+
+    /// The raw unit of the accelerometer readings.
+    #[getter]
+    fn unit(&self) -> String {
+        self.inner.output_unit.clone()
+    }
+
+    /// Local gravity (m/s²) that one g stands for.
+    #[getter]
+    fn g(&self) -> f64 {
+        self.inner.g_local
+    }
+
+    /// How the fit went, as in the calibration file's `fit` object.
+    #[getter]
+    fn fit<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &to_json(&self.inner)["fit"])
+    }
+
+    /// Names of the coefficients whose 1σ exceeds their value.
+    #[getter]
+    fn not_identifiable(&self) -> Vec<&'static str> {
+        self.inner.not_identifiable_names()
+    }
+
+    /// Calibrated specific force (m/s², an `(n, 3)` array) of raw accelerometer readings.
+    #[pyo3(signature = (raw_acc, raw_gyro=None))]
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        raw_acc: PyArrayLike2<'py, f64, AllowTypeChange>,
+        raw_gyro: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if raw_gyro.is_some() {
+            return Err(error(
+                "this calibration has no gyroscope part: pass raw_acc only",
+            ));
+        }
+        let raw = vectors("raw_acc", &raw_acc)?;
+        let cal = &self.inner;
+        let out = py.detach(|| -> Result<Vec<Vector3<f64>>, String> {
+            let inv = Inverse::new(&cal.coefficients).map_err(|e| e.to_string())?;
+            raw.iter()
+                .enumerate()
+                .map(|(j, n)| {
+                    inv.apply(n)
+                        .map(|a| a * cal.g_local)
+                        .map_err(|e| format!("raw_acc[{j}]: {e}"))
+                })
+                .collect()
+        });
+        Ok(to_array(py, &out.map_err(error)?).into_any())
+    }
+
+    /// The calibration file's text, exactly as `accelcal calibrate` writes it.
+    fn to_json(&self) -> PyResult<String> {
+        Ok(serde_json::to_string_pretty(&to_json(&self.inner)).map_err(error)? + "\n")
+    }
+
+    /// A calibration from the text of a calibration file.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<PyCalibration> {
+        parse_calibration("<text>", text)
+            .map(|inner| PyCalibration { inner })
+            .map_err(error)
+    }
+
+    /// The text of an export: "imutk" (imu_tk .calib) or "kalibr" (Kalibr YAML).
+    fn export(&self, target: &str) -> PyResult<String> {
+        let got = match target {
+            "imutk" => export::to_imutk(&self.inner),
+            "kalibr" => export::to_kalibr(&self.inner),
+            other => {
+                return Err(error(format!(
+                    "unknown export target '{other}' (imutk, kalibr)"
+                )));
+            }
+        };
+        got.map(|e| e.text).map_err(error)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<accelcal.Calibration model={} method={} positions={} residual_rms_g={:.3e}>",
+            self.inner.model.name(),
+            self.inner.fit.method,
+            self.inner.fit.positions,
+            self.inner.fit.residual_rms_g
+        )
+    }
+}
+
+/// Reads a calibration file written by the `accelcal` command.
+#[pyfunction]
+fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
+    read_calibration(&path)
+        .map(|inner| PyCalibration { inner })
+        .map_err(error)
+}
+
+/// Calibrates from a raw log (default) or from position means (`positions=True`).
+#[pyfunction]
+#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, model="auto", method="lm", positions=false))]
+#[allow(clippy::too_many_arguments)]
+fn calibrate<'py>(
+    py: Python<'py>,
+    acc: PyArrayLike2<'py, f64, AllowTypeChange>,
+    gyro: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+    t: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    rate: Option<f64>,
+    unit: &str,
+    g: f64,
+    model: &str,
+    method: &str,
+    positions: bool,
+) -> PyResult<PyCalibration> {
+    let model = parse_model(model)?;
+    let units = Units {
+        output_unit: unit.to_string(),
+        g_local: g,
+    };
+    let acc = vectors("acc", &acc)?;
+    let fixed = Coefficients([0.0; COUNT]);
+    let outcome = if positions {
+        if gyro.is_some() || t.is_some() || rate.is_some() {
+            return Err(error(
+                "positions=True takes position means only: no gyro, t or rate",
+            ));
+        }
+        let p = Positions {
+            items: acc
+                .into_iter()
+                .map(|n| Position {
+                    n,
+                    se: None,
+                    known: None,
+                })
+                .collect(),
+        };
+        let model = model.unwrap_or(Model::Gauge12);
+        py.detach(|| match method {
+            "lm" => calibrate_lm(&p, model, &fixed, &units).map_err(|e| e.to_string()),
+            "turntable" => calibrate_turntable(&p, model, &units).map_err(|e| e.to_string()),
+            other => Err(format!("unknown method '{other}' (lm, turntable)")),
+        })
+        .map_err(error)?
+    } else {
+        if method != "lm" {
+            return Err(error(
+                "a raw log is calibrated with method='lm': the turntable method needs known orientations",
+            ));
+        }
+        let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
+        let t = t.map(|t| t.as_array().to_vec());
+        let log = log_of(acc, gyro, t, rate)?;
+        let model = model.unwrap_or(Model::Gauge9);
+        py.detach(|| calibrate_log(&log, &DetectOptions::default(), model, &fixed, &units))
+            .map_err(error)?
+            .outcome
+    };
+    Ok(PyCalibration {
+        inner: outcome.calibration,
+    })
+}
+
+fn intervals_dict<'py>(py: Python<'py>, iv: &[Interval]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&Interval) -> f64| -> Bound<'py, PyArray1<f64>> {
+        iv.iter().map(f).collect::<Vec<_>>().into_pyarray(py)
+    };
+    d.set_item(
+        "start",
+        iv.iter()
+            .map(|i| i.start as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "end",
+        iv.iter()
+            .map(|i| i.end as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item("t_start", col(&|i| i.t_start))?;
+    d.set_item("t_end", col(&|i| i.t_end))?;
+    d.set_item(
+        "mean",
+        to_array(py, &iv.iter().map(|i| i.mean).collect::<Vec<_>>()),
+    )?;
+    d.set_item(
+        "se",
+        to_array(py, &iv.iter().map(|i| i.se).collect::<Vec<_>>()),
+    )?;
+    Ok(d)
+}
+
+/// The static intervals of a raw log that a calibration uses: sample ranges `start..end`,
+/// times (s), mean raw reading and its standard error per axis.
+#[pyfunction]
+#[pyo3(signature = (acc, gyro=None, t=None, rate=None))]
+fn detect<'py>(
+    py: Python<'py>,
+    acc: PyArrayLike2<'py, f64, AllowTypeChange>,
+    gyro: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+    t: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    rate: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let acc = vectors("acc", &acc)?;
+    let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
+    let log = log_of(acc, gyro, t.map(|t| t.as_array().to_vec()), rate)?;
+    let got = py
+        .detach(|| {
+            calibrate_log(
+                &log,
+                &DetectOptions::default(),
+                Model::Gauge9,
+                &Coefficients([0.0; COUNT]),
+                &Units::default(),
+            )
+        })
+        .map_err(error)?;
+    intervals_dict(py, &got.intervals)
+}
+
+/// accelcal: IMU calibration without a turntable.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("Error", m.py().get_type::<Error>())?;
+    m.add_class::<PyCalibration>()?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(detect, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    Ok(())
+}

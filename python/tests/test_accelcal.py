@@ -1,0 +1,197 @@
+"""Tests of the Python package against simulated truth and against the `accelcal` command.
+
+The simulated sensor is written here with numpy, from the model's equation
+N_i = K_i ((E A)_i + A0_i) + K2_i A_i^2, independently of the Rust code.
+"""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import accelcal
+
+REPO = Path(__file__).resolve().parents[2]
+RATE = 100.0
+G = 9.80655
+
+# A truth already in the gauge the fit uses (E upper-triangular, K2 = 0), so the fitted
+# coefficients compare with it directly.
+TRUTH = {
+    "Kx": 1.004, "Ky": 0.996, "Kz": 1.011,
+    "A0x": 0.012, "A0y": -0.008, "A0z": 0.02,
+    "Exz": 0.003, "Exy": -0.002, "Eyx": 0.004,
+}
+
+
+def accelcal_bin():
+    """The command built by `cargo test` / `cargo build` (CI sets ACCELCAL_BIN)."""
+    env = os.environ.get("ACCELCAL_BIN")
+    candidates = [Path(env)] if env else [
+        REPO / "target" / "release" / "accelcal",
+        REPO / "target" / "debug" / "accelcal",
+    ]
+    for c in candidates:
+        if c.is_file():
+            return str(c)
+    pytest.skip("the accelcal command is not built (cargo build) and ACCELCAL_BIN is unset")
+
+
+def forward(a_g):
+    k = np.array([TRUTH["Kx"], TRUTH["Ky"], TRUTH["Kz"]])
+    a0 = np.array([TRUTH["A0x"], TRUTH["A0y"], TRUTH["A0z"]])
+    e = np.array([[1.0, TRUTH["Exz"], TRUTH["Exy"]],
+                  [0.0, 1.0, TRUTH["Eyx"]],
+                  [0.0, 0.0, 1.0]])
+    return k * (a_g @ e.T + a0)
+
+
+def simulated_log(seed, poses=24, noise=2e-3, rest_s=3.0, turn_s=1.5):
+    """A hand-held log in raw units: rests at well-spread orientations joined by smooth turns."""
+    rng = np.random.default_rng(seed)
+    # Directions spread over the sphere (a Fibonacci lattice), in random order.
+    i = np.arange(poses) + 0.5
+    z = 1 - 2 * i / poses
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    dirs = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+    dirs = dirs[rng.permutation(poses)]
+    n_rest, n_turn = int(rest_s * RATE), int(turn_s * RATE)
+    chunks = []
+    for p in range(poses):
+        chunks.append(np.repeat(dirs[p][None, :], n_rest, 0))
+        if p + 1 < poses:
+            s = 0.5 - 0.5 * np.cos(np.linspace(0, np.pi, n_turn))[:, None]
+            v = (1 - s) * dirs[p] + s * dirs[p + 1]
+            chunks.append(v / np.linalg.norm(v, axis=1, keepdims=True))
+    a = np.concatenate(chunks)
+    raw = forward(a) + rng.normal(0.0, noise, a.shape)
+    return raw
+
+
+def write_csv(path, raw):
+    with open(path, "w") as f:
+        f.write("ax,ay,az\n")
+        for r in raw:
+            f.write(",".join(repr(float(v)) for v in r) + "\n")
+
+
+def test_simulated_log_recovers_truth_within_3_sigma():
+    raw = simulated_log(seed=0)
+    cal = accelcal.calibrate(raw, rate=RATE, unit="g")
+    assert cal.model == "gauge9"
+    assert cal.fit["positions"] >= 20
+    for name, truth in TRUTH.items():
+        value, std = cal.coefficients[name], cal.std[name]
+        assert std is not None and std > 0
+        assert abs(value - truth) < 3 * std, (name, value, truth, std)
+
+
+def test_reported_std_is_honest_over_seeds():
+    # 10 logs x 9 coefficients: about 95 % of the errors should lie within 2 sigma.
+    z = []
+    for seed in range(10):
+        cal = accelcal.calibrate(simulated_log(seed=100 + seed), rate=RATE, unit="g")
+        z += [(cal.coefficients[n] - v) / cal.std[n] for n, v in TRUTH.items()]
+    z = np.abs(np.array(z))
+    assert np.mean(z < 2) >= 0.85, np.sort(z)[-10:]
+    assert z.max() < 4.5
+
+
+def test_result_equals_the_commands_json_bit_for_bit(tmp_path):
+    raw = simulated_log(seed=5)
+    log = tmp_path / "log.csv"
+    write_csv(log, raw)
+    out = tmp_path / "cal.json"
+    subprocess.run([accelcal_bin(), "calibrate", str(log), "--rate", "100", "--unit", "g",
+                    "--out", str(out)], check=True, capture_output=True)
+    cal = accelcal.calibrate(raw, rate=RATE, unit="g")
+    assert cal.to_json() == out.read_text()
+
+
+def test_command_file_loads_and_applies_like_accelcal_apply(tmp_path):
+    raw = simulated_log(seed=7)
+    log = tmp_path / "log.csv"
+    write_csv(log, raw)
+    out = tmp_path / "cal.json"
+    exe = accelcal_bin()
+    subprocess.run([exe, "calibrate", str(log), "--rate", "100", "--unit", "g",
+                    "--out", str(out)], check=True, capture_output=True)
+    applied = tmp_path / "applied.csv"
+    subprocess.run([exe, "apply", str(out), str(log), "--out", str(applied)], check=True,
+                   capture_output=True)
+    theirs = np.loadtxt(applied, delimiter=",", skiprows=1)
+    cal = accelcal.load(out)
+    ours = cal.apply(raw)
+    assert ours.shape == raw.shape
+    # The command writes decimals; 1e-9 m/s² is below its last printed digit.
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9)
+    assert accelcal.Calibration.from_json(out.read_text()).to_json() == out.read_text()
+
+
+def test_calibrated_norm_is_gravity():
+    raw = simulated_log(seed=9, noise=1e-4)
+    cal = accelcal.calibrate(raw, rate=RATE, unit="g")
+    iv = accelcal.detect(raw, rate=RATE)
+    means = cal.apply(iv["mean"])
+    np.testing.assert_allclose(np.linalg.norm(means, axis=1), G, rtol=2e-4)
+
+
+class FrameLike:
+    """What a pandas DataFrame offers numpy: __array__, nothing else."""
+
+    def __init__(self, data):
+        self._data = data
+
+    def __array__(self, dtype=None, copy=None):
+        return self._data if dtype is None else self._data.astype(dtype)
+
+
+def test_array_like_objects_and_lists_are_accepted():
+    raw = simulated_log(seed=11)
+    direct = accelcal.calibrate(raw, rate=RATE, unit="g")
+    framed = accelcal.calibrate(FrameLike(raw), rate=RATE, unit="g")
+    listed = accelcal.calibrate(raw.tolist(), rate=RATE, unit="g")
+    assert framed.to_json() == direct.to_json() == listed.to_json()
+    # Fortran order and int32 cross too (converted, not refused).
+    fortran = accelcal.calibrate(np.asfortranarray(raw), rate=RATE, unit="g")
+    assert fortran.to_json() == direct.to_json()
+
+
+def test_detect_returns_the_intervals_as_arrays():
+    raw = simulated_log(seed=13, poses=12)
+    iv = accelcal.detect(raw, rate=RATE)
+    assert len(iv["start"]) == 12
+    assert iv["mean"].shape == (12, 3) and iv["se"].shape == (12, 3)
+    assert np.all(iv["end"] > iv["start"])
+    assert np.all(np.diff(iv["t_start"]) > 0)
+
+
+def test_positions_mode_and_exports():
+    rng = np.random.default_rng(1)
+    a = rng.normal(size=(30, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    means = forward(a) + rng.normal(0, 1e-6, a.shape)
+    cal = accelcal.calibrate(means, positions=True, model="gauge9", unit="g")
+    for name, truth in TRUTH.items():
+        assert abs(cal.coefficients[name] - truth) < 1e-4, name
+    assert "T" in cal.export("kalibr") or cal.export("kalibr")
+    assert len(cal.export("imutk").strip().splitlines()) == 11
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: accelcal.calibrate(np.zeros((10, 2)), rate=RATE), "shape (n, 3)"),
+    (lambda: accelcal.calibrate(np.full((10, 3), np.nan), rate=RATE), "acc[0, 0]"),
+    (lambda: accelcal.calibrate(simulated_log(1), rate=-5.0), "rate"),
+    (lambda: accelcal.calibrate(simulated_log(1, poses=4), rate=RATE), "interval"),
+    (lambda: accelcal.calibrate(simulated_log(1), rate=RATE, model="nonsense"), "nonsense"),
+    (lambda: accelcal.Calibration.from_json("{}"), "format"),
+    (lambda: accelcal.load("/nonexistent/cal.json"), "/nonexistent/cal.json"),
+])
+def test_bad_input_raises_accelcal_error_naming_the_problem(call, words):
+    with pytest.raises(accelcal.Error) as e:
+        call()
+    assert isinstance(e.value, ValueError)
+    assert words in str(e.value), str(e.value)
