@@ -29,7 +29,7 @@ enum Command {
     Calibrate(cmd::calibrate::Args),
     /// Apply a calibration to readings: calibrated specific force in m/s².
     Apply(cmd::apply::Args),
-    /// Export a calibration for imu_tk (.calib) or Kalibr (YAML).
+    /// Export a calibration for imu_tk, Kalibr, PX4, ArduPilot, Fusion or as a C header.
     Export(cmd::export::Args),
     /// Verify a calibration on positions with known orientations (24-position test).
     Verify(cmd::verify::Args),

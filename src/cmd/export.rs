@@ -1,7 +1,11 @@
-//! `accelcal export CAL.json --to imutk|kalibr`: the calibration in another tool's format.
+//! `accelcal export CAL.json --to imutk|kalibr|c|px4|ardupilot|fusion`: the calibration in
+//! another tool's format, or as C for firmware.
 
 use crate::output::{warn, write_file};
 use accelcal::io::export::{to_imutk, to_kalibr};
+use accelcal::io::export_autopilot::{to_ardupilot, to_px4};
+use accelcal::io::export_c::to_c_header;
+use accelcal::io::export_fusion::to_fusion;
 use accelcal::io::read_calibration;
 use std::path::PathBuf;
 
@@ -12,6 +16,28 @@ pub enum Target {
     Imutk,
     /// Kalibr's scale-misalignment YAML (a_meas = M·a + b, M lower-triangular).
     Kalibr,
+    /// A C99 header: the coefficients and accelcal_apply()/accelcal_apply_f() (m/s²).
+    C,
+    /// A PX4 parameter file (CAL_ACC0_*OFF/*SCALE, QGroundControl format).
+    Px4,
+    /// An ArduPilot parameter file (INS_ACCOFFS_*, INS_ACCSCAL_*).
+    Ardupilot,
+    /// x-io Fusion's inertial calibration (misalignment, sensitivity, offset) as C.
+    Fusion,
+}
+
+impl Target {
+    /// The command-line name.
+    fn name(self) -> &'static str {
+        match self {
+            Target::Imutk => "imutk",
+            Target::Kalibr => "kalibr",
+            Target::C => "c",
+            Target::Px4 => "px4",
+            Target::Ardupilot => "ardupilot",
+            Target::Fusion => "fusion",
+        }
+    }
 }
 
 /// Options of `accelcal export`.
@@ -39,6 +65,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let export = match a.to {
         Target::Imutk => to_imutk(&cal)?,
         Target::Kalibr => to_kalibr(&cal)?,
+        Target::C => to_c_header(&cal)?,
+        Target::Px4 => to_px4(&cal)?,
+        Target::Ardupilot => to_ardupilot(&cal)?,
+        Target::Fusion => to_fusion(&cal)?,
     };
     for w in &export.warnings {
         warn(w);
@@ -48,11 +78,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         eprintln!("accelcal: exported to {}", path.display());
     }
     if a.json {
-        let to = match a.to {
-            Target::Imutk => "imutk",
-            Target::Kalibr => "kalibr",
-        };
-        let v = serde_json::json!({ "to": to, "text": export.text, "warnings": export.warnings });
+        let v = serde_json::json!({ "to": a.to.name(), "text": export.text, "warnings": export.warnings });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else if a.out.is_none() {
         print!("{}", export.text);

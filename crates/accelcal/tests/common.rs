@@ -18,10 +18,7 @@ pub fn reference(section: &str, names_key: &str, values_key: &str) -> HashMap<St
 
 /// A parsed TOML file of `data/paper/`.
 pub fn toml_doc(file: &str) -> toml::Table {
-    let path = format!(
-        "{}/../../data/paper/{file}",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    let path = format!("{}/../../data/paper/{file}", env!("CARGO_MANIFEST_DIR"));
     std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{path}: {e}"))
         .parse()

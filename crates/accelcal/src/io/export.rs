@@ -47,17 +47,87 @@ fn linear_parts(
         ));
     }
     let mut warnings = Vec::new();
-    let k2_effect = (0..3)
-        .map(|i| (c.k2()[i] / c.k()[i]).abs())
-        .fold(0.0, f64::max);
-    if k2_effect > 0.0 {
-        warnings.push(format!(
-            "{tool}'s model is linear: the quadratic terms K2 are dropped (an error of up to \
-             {:.2e} g at 1 g)",
-            k2_effect
-        ));
+    let bias = c.k().component_mul(&c.a0());
+    let m_inv = c.linear_matrix().try_inverse().unwrap_or(e_inv);
+    if let Some(w) = k2_warning(cal, tool, |n| m_inv * (n - bias)) {
+        warnings.push(w);
     }
-    Ok((e_inv, c.k().component_mul(&c.a0()), warnings))
+    Ok((e_inv, bias, warnings))
+}
+
+/// The warning for a target whose model is linear, when `cal` has a nonzero K2: the
+/// worst-case error of `linear` (the target's inverse, raw → g) at 1 g. None when K2 = 0.
+pub(crate) fn k2_warning(
+    cal: &Calibration,
+    tool: &str,
+    linear: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+) -> Option<String> {
+    if cal.coefficients.k2().iter().all(|&v| v == 0.0) {
+        return None;
+    }
+    Some(format!(
+        "{tool}'s model is linear: the quadratic terms K2 are dropped (an error of up to \
+         {:.3} mg over all directions of a 1 g specific force)",
+        worst_case_error_mg(cal, linear)
+    ))
+}
+
+/// The largest error (mg) that `approx` (a target's inverse, raw reading → specific force in
+/// g) makes over all directions of a 1 g specific force, against accelcal's full model.
+///
+/// A dense spiral of 4 000 directions (about 3.2° apart) finds the worst region, then a
+/// shrinking local search around the best direction refines it to well below 1e-6 of the
+/// error; errors of a static model vary smoothly with direction, so this is the maximum.
+pub fn worst_case_error_mg(
+    cal: &Calibration,
+    approx: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+) -> f64 {
+    let c = &cal.coefficients;
+    let error = |d: &Vector3<f64>| {
+        let a = d.normalize();
+        (approx(&crate::model::forward(c, &a)) - a).norm()
+    };
+    const SPIRAL: usize = 4000;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut best = Vector3::z();
+    let mut worst = 0.0_f64;
+    for i in 0..SPIRAL {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / SPIRAL as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = golden * i as f64;
+        let d = Vector3::new(r * phi.cos(), r * phi.sin(), z);
+        let e = error(&d);
+        if e > worst {
+            (worst, best) = (e, d);
+        }
+    }
+    let mut step = 0.06;
+    while step > 1e-7 {
+        let (u, v) = orthonormal_pair(&best);
+        let mut moved = false;
+        for (du, dv) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+            let d = (best + u * (du * step) + v * (dv * step)).normalize();
+            let e = error(&d);
+            if e > worst {
+                (worst, best, moved) = (e, d, true);
+            }
+        }
+        if !moved {
+            step *= 0.5;
+        }
+    }
+    worst * 1e3
+}
+
+/// Two unit vectors orthogonal to `d` and to each other.
+fn orthonormal_pair(d: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let other = if d.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let u = d.cross(&other).normalize();
+    (u, d.cross(&u).normalize())
 }
 
 fn row(out: &mut String, values: &[f64]) {
@@ -258,5 +328,23 @@ mod tests {
         c.0[12] = 1e-3;
         let export = to_imutk(&calibration(c)).unwrap();
         assert_eq!(export.warnings.len(), 1, "{:?}", export.warnings);
+        assert!(export.warnings[0].contains(" mg "), "{:?}", export.warnings);
+    }
+
+    /// Dropping K2x alone makes the linear inverse err by M⁻¹·(K2x·Ax², 0, 0): largest along
+    /// ±x, where it is |K2x|/Kx·(1 + small misalignment terms) g. The search must find that
+    /// maximum, not a sampled value below it.
+    #[test]
+    fn worst_case_error_finds_the_analytic_maximum() {
+        let mut c = sample(false);
+        c.0[12] = 0.02;
+        let cal = calibration(c);
+        let m_inv = c.linear_matrix().try_inverse().unwrap();
+        let b = c.k().component_mul(&c.a0());
+        let got = worst_case_error_mg(&cal, |n| m_inv * (n - b));
+        // Along x (|A| = 1 at the sphere's point of largest Ax² = 1), the error vector is the
+        // first column of M⁻¹·diag(K2); the norm of the quadratic map is largest there.
+        let want = (m_inv * Vector3::new(0.02, 0.0, 0.0)).norm() * 1e3;
+        assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
     }
 }

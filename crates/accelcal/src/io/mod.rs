@@ -2,6 +2,9 @@
 
 pub mod calibration_file;
 pub mod export;
+pub mod export_autopilot;
+pub mod export_c;
+pub mod export_fusion;
 pub mod log;
 pub mod positions_file;
 pub mod table;

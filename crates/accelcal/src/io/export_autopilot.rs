@@ -1,0 +1,265 @@
+//! Exports of a calibration as autopilot parameter files: PX4 and ArduPilot.
+//!
+//! Both autopilots correct an accelerometer per axis, on readings their drivers already give
+//! in m/s²:
+//! * PX4 (`calibration::Accelerometer::Correct`): a = R·((raw − off) ⊙ scale), R the
+//!   sensor's rotation to the body frame, parameters `CAL_ACC0_XOFF…ZOFF` (m/s²) and
+//!   `CAL_ACC0_XSCALE…ZSCALE`; parameter file in QGroundControl's tab-separated
+//!   `Vehicle-Id Component-Id Name Value Type` format (type 9: 32-bit float).
+//! * ArduPilot (`AP_InertialSensor_Backend::_rotate_and_correct_accel`): raw rotated by the
+//!   sensor orientation, then a = (raw − off) ⊙ scale, then the board rotation, parameters
+//!   `INS_ACCOFFS_X…Z` (m/s²) and `INS_ACCSCAL_X…Z`; parameter file as `NAME,VALUE` lines.
+//!
+//! accelcal's inverse is a = g·M⁻¹·(N − b) (+ K2 terms). The per-axis model keeps the
+//! diagonal D of g·M⁻¹ as the scale and b as the offset, so it drops the misalignment (the
+//! off-diagonal part of M⁻¹) and K2; the export warns with the worst-case error that this
+//! makes over all directions of a 1 g specific force. Raw units must be m/s² (or g, which the
+//! drivers convert with the standard 9.80665 m/s²): the parameters live in the driver's units.
+
+use super::export::{Export, worst_case_error_mg};
+use crate::calibration::Calibration;
+use crate::error::{Error, Result};
+use nalgebra::{Matrix3, Vector3};
+use std::fmt::Write;
+
+/// The standard gravity both autopilots' drivers use to turn a reading in g into m/s².
+pub const STANDARD_G: f64 = 9.80665;
+
+/// Per-axis offset (m/s², in the driver's units) and scale of a calibration, and the warning
+/// for what they cannot hold.
+struct PerAxis {
+    offset: Vector3<f64>,
+    scale: Vector3<f64>,
+    warnings: Vec<String>,
+}
+
+fn per_axis(cal: &Calibration, tool: &str) -> Result<PerAxis> {
+    let to_ms2 = match cal.output_unit.as_str() {
+        "m/s^2" | "m/s2" | "m/s²" => 1.0,
+        "g" => STANDARD_G,
+        unit => {
+            return Err(Error::Data(format!(
+                "{tool} corrects readings that its driver already gives in m/s², but this \
+                 calibration's raw unit is '{unit}': calibrate a log recorded in m/s² (or g) \
+                 and give --unit m/s^2 (or --unit g)"
+            )));
+        }
+    };
+    let c = &cal.coefficients;
+    let m_inv = c
+        .linear_matrix()
+        .try_inverse()
+        .filter(|m| m.iter().all(|v| v.is_finite()))
+        .ok_or_else(|| Error::Data("the calibration's linear part diag(K)·E is singular".into()))?;
+    let bias = c.k().component_mul(&c.a0());
+    let d = Matrix3::from_diagonal(&m_inv.diagonal());
+    let error_mg = worst_case_error_mg(cal, |n| d * (n - bias));
+    let mut dropped = Vec::new();
+    if (m_inv - d).iter().any(|&v| v != 0.0) {
+        dropped.push("the misalignment");
+    }
+    if c.k2().iter().any(|&v| v != 0.0) {
+        dropped.push("the quadratic terms K2");
+    }
+    let mut warnings = Vec::new();
+    if !dropped.is_empty() {
+        warnings.push(format!(
+            "{tool} corrects each axis by an offset and a scale only: {} of this calibration \
+             are dropped, an error of up to {error_mg:.3} mg over all directions of a 1 g \
+             specific force",
+            dropped.join(" and ")
+        ));
+    }
+    warnings.push(format!(
+        "{tool} applies a calibration only to the sensor whose device id it was made for: set \
+         the id parameter to your accelerometer's (read it from the vehicle) when you load \
+         this file"
+    ));
+    Ok(PerAxis {
+        offset: bias * to_ms2,
+        scale: d.diagonal() * (cal.g_local / to_ms2),
+        warnings,
+    })
+}
+
+/// A float parameter value, as the 32-bit float the autopilot stores (9 significant digits).
+fn value(v: f64) -> String {
+    format!("{:.9}", v as f32)
+}
+
+fn header(cal: &Calibration, out: &mut String, model: &str) {
+    let _ = writeln!(
+        out,
+        "# Accelerometer calibration exported by accelcal ({} fit of the {} model on {} \
+         positions, g = {} m/s^2).",
+        cal.fit.method, cal.model, cal.fit.positions, cal.g_local
+    );
+    let _ = writeln!(out, "# Model: {model}");
+}
+
+/// The PX4 parameter file (QGroundControl format) of `cal`, for accelerometer instance 0.
+pub fn to_px4(cal: &Calibration) -> Result<Export> {
+    let p = per_axis(cal, "PX4")?;
+    let mut out = String::from("# Onboard parameters for Vehicle 1\n#\n");
+    header(
+        cal,
+        &mut out,
+        "a = R * ((raw - CAL_ACC0_?OFF) .* CAL_ACC0_?SCALE), raw and offsets in m/s^2, in the \
+         sensor frame.",
+    );
+    out.push_str("# Set CAL_ACC0_ID to the device id of the sensor this calibration is for.\n#\n");
+    out.push_str("# Vehicle-Id Component-Id Name Value Type\n");
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "1\t1\tCAL_ACC0_{axis}OFF\t{}\t9", value(p.offset[i]));
+    }
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "1\t1\tCAL_ACC0_{axis}SCALE\t{}\t9", value(p.scale[i]));
+    }
+    Ok(Export {
+        text: out,
+        warnings: p.warnings,
+    })
+}
+
+/// The ArduPilot parameter file (`NAME,VALUE` lines) of `cal`, for the first IMU.
+pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
+    let p = per_axis(cal, "ArduPilot")?;
+    let mut out = String::new();
+    header(
+        cal,
+        &mut out,
+        "a = (raw - INS_ACCOFFS_?) .* INS_ACCSCAL_?, raw (after the sensor orientation) and \
+         offsets in m/s^2.",
+    );
+    out.push_str("# INS_ACC_ID must be the device id of the sensor this calibration is for.\n");
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "INS_ACCOFFS_{axis},{}", value(p.offset[i]));
+    }
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "INS_ACCSCAL_{axis},{}", value(p.scale[i]));
+    }
+    Ok(Export {
+        text: out,
+        warnings: p.warnings,
+    })
+}
+
+/// Parses `NAME<sep>VALUE` pairs out of a parameter file's text (for the tests: the values
+/// as an autopilot would load them).
+#[cfg(test)]
+fn parse_params(text: &str) -> std::collections::BTreeMap<String, f64> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split(['\t', ',']).collect();
+            let (name, v) = match cells.len() {
+                5 => (cells[2], cells[3]),
+                2 => (cells[0], cells[1]),
+                _ => return None,
+            };
+            Some((name.to_string(), v.parse().ok()?))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::{FitSummary, Units};
+    use crate::coefficients::{COUNT, Coefficients, Model};
+    use crate::model::Inverse;
+    use std::collections::BTreeMap;
+
+    fn calibration(c: Coefficients, unit: &str) -> Calibration {
+        let units = Units {
+            output_unit: unit.into(),
+            g_local: 9.81,
+        };
+        let fit = FitSummary {
+            method: "lm".into(),
+            positions: 24,
+            sigma: 0.0,
+            residual_rms_g: 0.0,
+            evaluations: 0,
+            seed: None,
+            runs: 1,
+            stopped_by: BTreeMap::new(),
+        };
+        Calibration::new(Model::Gauge9, &units, c, [None; COUNT], fit)
+    }
+
+    /// A MEMS sensor in m/s²: K ≈ 9.8, biases of 10–35 mg, misalignments of 0.3–5.5 mrad.
+    fn sample(misaligned: bool) -> Coefficients {
+        let mut c = Coefficients([0.0; COUNT]);
+        c.0[..6].copy_from_slice(&[9.846, 9.741, 9.873, 0.0105, -0.0099, 0.0349]);
+        if misaligned {
+            c.0[6] = 3.5e-4;
+            c.0[7] = 5.5e-3;
+            c.0[9] = 2.1e-3;
+        }
+        c
+    }
+
+    /// Each autopilot's own formula on the loaded parameters gives accelcal's calibrated
+    /// reading to the float precision of the parameters when the calibration has no
+    /// misalignment; with one, the worst error over directions is what the warning says.
+    #[test]
+    fn the_autopilots_formulas_reproduce_accelcal_on_an_aligned_sensor() {
+        for (export, off, scale) in [
+            (
+                to_px4 as fn(&Calibration) -> Result<Export>,
+                "CAL_ACC0_{}OFF",
+                "CAL_ACC0_{}SCALE",
+            ),
+            (to_ardupilot, "INS_ACCOFFS_{}", "INS_ACCSCAL_{}"),
+        ] {
+            let cal = calibration(sample(false), "m/s^2");
+            let e = export(&cal).unwrap();
+            assert_eq!(e.warnings.len(), 1, "{:?}", e.warnings);
+            let p = parse_params(&e.text);
+            let get = |pat: &str, axis: &str| p[&pat.replace("{}", axis)];
+            let o = Vector3::new(get(off, "X"), get(off, "Y"), get(off, "Z"));
+            let s = Vector3::new(get(scale, "X"), get(scale, "Y"), get(scale, "Z"));
+            let inv = Inverse::new(&cal.coefficients).unwrap();
+            for raw in [
+                Vector3::new(9.9, 0.1, -0.3),
+                Vector3::new(-9.7, 0.2, 0.5),
+                Vector3::new(0.3, 5.0, -8.1),
+            ] {
+                let ours = inv.apply(&raw).unwrap() * 9.81;
+                let theirs = (raw - o).component_mul(&s);
+                assert!((ours - theirs).amax() < 1e-5, "{ours} vs {theirs}");
+            }
+        }
+    }
+
+    /// The warning's figure is the true worst case: for a pure Exy misalignment the per-axis
+    /// error at direction A is |(E⁻¹ − I)·A| up to the scale, so about |Exy| at A = ±z.
+    #[test]
+    fn misalignment_is_warned_with_its_worst_case_error() {
+        let mut c = sample(false);
+        c.0[7] = 5e-3; // Exy
+        let e = to_px4(&calibration(c, "m/s^2")).unwrap();
+        let text = &e.warnings[0];
+        assert!(text.contains("the misalignment"), "{text}");
+        let mg: f64 = text
+            .split("up to ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|s| s.parse().ok())
+            .unwrap();
+        assert!((mg - 5.0).abs() < 0.05, "{mg} mg");
+    }
+
+    #[test]
+    fn raw_counts_are_refused_and_g_is_converted() {
+        let e = to_ardupilot(&calibration(sample(true), "pulse")).unwrap_err();
+        assert!(e.to_string().contains("m/s²"), "{e}");
+        let mut c = sample(false);
+        c.0[..3].copy_from_slice(&[1.01, 0.99, 1.0]);
+        let p = parse_params(&to_px4(&calibration(c, "g")).unwrap().text);
+        // raw_ms2 = raw_g·9.80665; a = g_local·(raw_g − b)/K = (raw_ms2 − 9.80665·b)·s.
+        assert!((p["CAL_ACC0_XOFF"] - 1.01 * 0.0105 * STANDARD_G).abs() < 1e-6);
+        assert!((p["CAL_ACC0_XSCALE"] - 9.81 / (1.01 * STANDARD_G)).abs() < 1e-7);
+    }
+}

@@ -1,0 +1,241 @@
+//! Exports for firmware, compiled and run: the C header and the Fusion initialisers are built
+//! with the system C compiler (`cc -std=c99 -Wall -Wextra -Werror`), applied to 1 000 raw
+//! readings and compared with `accelcal apply` on the same readings.
+
+use accelcal::calibration::{Calibration, FitSummary, Units};
+use accelcal::coefficients::{COUNT, Coefficients, Model, TABLE2};
+use accelcal::model::forward;
+use nalgebra::Vector3;
+use rand::Rng;
+use std::fmt::Write;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+mod common;
+use common::{accelcal, stderr};
+
+const G: f64 = 9.80655;
+
+fn write_calibration(dir: &Path, name: &str, c: Coefficients, model: Model) {
+    let units = Units {
+        output_unit: "pulse".into(),
+        g_local: G,
+    };
+    let fit = FitSummary {
+        method: "lm".into(),
+        positions: 24,
+        sigma: 0.0,
+        residual_rms_g: 0.0,
+        evaluations: 0,
+        seed: None,
+        runs: 1,
+        stopped_by: Default::default(),
+    };
+    let cal = Calibration::new(model, &units, c, [None; COUNT], fit);
+    let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+/// 1 000 raw readings of sensor `c` under specific forces of random direction and 0.2–3 g.
+fn readings(c: &Coefficients) -> Vec<Vector3<f64>> {
+    let mut rng = accelcal::simulate::noise_rng(15, 0);
+    (0..1000)
+        .map(|_| {
+            let d = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let a = d.normalize() * rng.random_range(0.2..3.0);
+            forward(c, &a)
+        })
+        .collect()
+}
+
+/// Compiles `main.c` in `dir` (which includes the exported header) and runs it on `input`.
+fn compile_and_run(dir: &Path, input: &str) -> String {
+    let cc = Command::new("cc")
+        .current_dir(dir)
+        .args([
+            "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "main.c", "-o", "main",
+        ])
+        .output()
+        .expect("a C compiler `cc` is on the PATH (apt-get install gcc)");
+    assert!(
+        cc.status.success(),
+        "the exported header does not compile cleanly:\n{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+    let mut child = Command::new(dir.join("main"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::Write as _;
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The rows of `accelcal apply`'s CSV output (m/s²).
+fn applied(dir: &Path, cal: &str) -> Vec<Vector3<f64>> {
+    let o = accelcal(
+        dir,
+        &["apply", cal, "raw.csv", "--out", "applied.csv", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::read_to_string(dir.join("applied.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| Vector3::from_iterator(l.split(',').map(|c| c.parse::<f64>().unwrap())))
+        .collect()
+}
+
+fn write_readings(dir: &Path, raw: &[Vector3<f64>]) -> String {
+    let mut csv = String::from("ax,ay,az\n");
+    let mut plain = String::new();
+    for n in raw {
+        let _ = writeln!(csv, "{:.17e},{:.17e},{:.17e}", n.x, n.y, n.z);
+        let _ = writeln!(plain, "{:.17e} {:.17e} {:.17e}", n.x, n.y, n.z);
+    }
+    std::fs::write(dir.join("raw.csv"), csv).unwrap();
+    plain
+}
+
+fn relative(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+const C_MAIN: &str = r#"#include <stdio.h>
+#include "accelcal.h"
+int main(void)
+{
+    double raw[3];
+    while (scanf("%lf %lf %lf", &raw[0], &raw[1], &raw[2]) == 3) {
+        double a[3];
+        float rf[3] = {(float)raw[0], (float)raw[1], (float)raw[2]}, af[3];
+        accelcal_apply(raw, a);
+        accelcal_apply_f(rf, af);
+        printf("%.17g %.17g %.17g %.9g %.9g %.9g\n", a[0], a[1], a[2], af[0], af[1], af[2]);
+    }
+    return 0;
+}
+"#;
+
+/// The header's double apply equals `accelcal apply` to 1e-6 relative on 1 000 readings, for
+/// a calibration with K2 and a full misalignment (Table 2, paper15) and for a linear one;
+/// the float twin's error is stated and bounded.
+#[test]
+fn c_header_compiles_and_matches_accelcal_apply() {
+    let mut linear = TABLE2;
+    linear.0[12..].fill(0.0);
+    for (name, c, model) in [
+        ("table2", TABLE2, Model::Paper15),
+        ("linear", linear, Model::Linear12),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        write_calibration(d, "cal.json", c, model);
+        let raw = readings(&c);
+        let plain = write_readings(d, &raw);
+        let o = accelcal(
+            d,
+            &["export", "cal.json", "--to", "c", "--out", "accelcal.h"],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let header = std::fs::read_to_string(d.join("accelcal.h")).unwrap();
+        assert_eq!(header.contains("ACCELCAL_STEPS"), name == "table2");
+        std::fs::write(d.join("main.c"), C_MAIN).unwrap();
+        let out = compile_and_run(d, &plain);
+        let want = applied(d, "cal.json");
+        let (mut worst, mut worst_f) = (0.0_f64, 0.0_f64);
+        let mut rows = 0;
+        for (line, w) in out.lines().zip(&want) {
+            let v: Vec<f64> = line.split(' ').map(|c| c.parse().unwrap()).collect();
+            worst = worst.max(relative(&Vector3::new(v[0], v[1], v[2]), w));
+            worst_f = worst_f.max(relative(&Vector3::new(v[3], v[4], v[5]), w));
+            rows += 1;
+        }
+        assert_eq!(rows, 1000);
+        eprintln!(
+            "{name}: largest relative error over 1 000 readings: double {worst:.2e}, float \
+             {worst_f:.2e}"
+        );
+        assert!(worst < 1e-6, "{name}: double {worst:e}");
+        // float carries 24 bits (6e-8); a few dozen operations stay well inside 1e-5.
+        assert!(worst_f < 1e-5, "{name}: float {worst_f:e}");
+    }
+}
+
+const FUSION_MAIN: &str = r#"#include <stdio.h>
+#include "fusion.h"
+/* Fusion's documented inertial model, written from its formula:
+   calibrated = misalignment * ((uncalibrated - offset) .* sensitivity). */
+int main(void)
+{
+    static const float misalignment[9] = ACCELCAL_FUSION_ACCELEROMETER_MISALIGNMENT;
+    static const float sensitivity[3] = ACCELCAL_FUSION_ACCELEROMETER_SENSITIVITY;
+    static const float offset[3] = ACCELCAL_FUSION_ACCELEROMETER_OFFSET;
+    double raw[3];
+    while (scanf("%lf %lf %lf", &raw[0], &raw[1], &raw[2]) == 3) {
+        float scaled[3], out[3];
+        for (int i = 0; i < 3; ++i)
+            scaled[i] = ((float)raw[i] - offset[i]) * sensitivity[i];
+        for (int i = 0; i < 3; ++i)
+            out[i] = misalignment[3 * i] * scaled[0] + misalignment[3 * i + 1] * scaled[1]
+                     + misalignment[3 * i + 2] * scaled[2];
+        printf("%.9g %.9g %.9g\n", out[0], out[1], out[2]);
+    }
+    return 0;
+}
+"#;
+
+/// Fusion's formula on the exported initialisers gives accelcal's calibrated reading in g (to
+/// float precision) for a linear calibration with a full misalignment; K2 is warned about.
+#[test]
+fn fusion_initialisers_compile_and_match_accelcal_apply() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut linear = TABLE2;
+    linear.0[12..].fill(0.0);
+    write_calibration(d, "cal.json", linear, Model::Linear12);
+    let raw = readings(&linear);
+    let plain = write_readings(d, &raw);
+    let o = accelcal(
+        d,
+        &["export", "cal.json", "--to", "fusion", "--out", "fusion.h"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    std::fs::write(d.join("main.c"), FUSION_MAIN).unwrap();
+    let out = compile_and_run(d, &plain);
+    let want = applied(d, "cal.json");
+    let mut worst = 0.0_f64;
+    for (line, w) in out.lines().zip(&want) {
+        let v: Vec<f64> = line.split(' ').map(|c| c.parse().unwrap()).collect();
+        worst = worst.max(relative(&(Vector3::new(v[0], v[1], v[2]) * G), w));
+    }
+    eprintln!("fusion: largest relative error over 1 000 readings (float): {worst:.2e}");
+    assert!(worst < 1e-5, "{worst:e}");
+
+    write_calibration(d, "k2.json", TABLE2, Model::Paper15);
+    let o = accelcal(d, &["export", "k2.json", "--to", "fusion"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("K2 are dropped"), "{}", stderr(&o));
+}
+
+/// PX4 and ArduPilot take readings in m/s²: a calibration in pulses is refused in words.
+#[test]
+fn autopilot_exports_refuse_raw_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_calibration(d, "cal.json", TABLE2, Model::Paper15);
+    for to in ["px4", "ardupilot"] {
+        let o = accelcal(d, &["export", "cal.json", "--to", to]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("--unit m/s^2"), "{}", stderr(&o));
+    }
+}
