@@ -31,6 +31,8 @@ enum Command {
     Apply(cmd::apply::Args),
     /// Export a calibration for imu_tk, Kalibr, PX4, ArduPilot, Fusion or as a C header.
     Export(cmd::export::Args),
+    /// A guided live session: read a sensor's stream pose by pose, log it, calibrate it.
+    Record(cmd::record::Args),
     /// Verify a calibration on positions with known orientations (24-position test).
     Verify(cmd::verify::Args),
     /// Static navigation test (24 h) with perfect or calibrated accelerometers.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => cmd::calibrate::run(a),
         Command::Apply(a) => cmd::apply::run(a),
         Command::Export(a) => cmd::export::run(a),
+        Command::Record(a) => cmd::record::run(a),
         Command::Verify(a) => cmd::verify::run(a),
         Command::Navigate(a) => cmd::navigate::run(a),
     };

@@ -185,28 +185,28 @@ pub(crate) fn print_summary(cal: &accelcal::Calibration) {
 pub struct LogOptions {
     /// Layout of a log: csv (with a header) or text (whitespace, no header).
     #[arg(long)]
-    format: Option<accelcal::io::Format>,
+    pub(crate) format: Option<accelcal::io::Format>,
     /// Names for the log's columns in order (`-` skips one), e.g. t,ax,ay,az,wx,wy,wz.
     #[arg(long, value_delimiter = ',')]
-    columns: Vec<String>,
+    pub(crate) columns: Vec<String>,
     /// Sampling rate in Hz, for a log without a time column.
     #[arg(long)]
-    rate: Option<f64>,
+    pub(crate) rate: Option<f64>,
     /// Length in seconds of the initial rest whose noise is the detector's reference
     /// (default: the 25th percentile of the whole log).
     #[arg(long = "init-static")]
-    init_static: Option<f64>,
+    pub(crate) init_static: Option<f64>,
     /// Draw |a| − g of every interval before and after calibration into this SVG file.
     #[arg(long)]
-    plot: Option<PathBuf>,
+    pub(crate) plot: Option<PathBuf>,
     /// Print one line per static interval.
     #[arg(long)]
-    verbose: bool,
+    pub(crate) verbose: bool,
     /// Take the static positions from this column of section labels instead of detecting
     /// them (imucal's `part`: x_p, x_a, …; or +x, -x, …), each with its nominal orientation,
     /// e.g. for `--method turntable --model linear12` on a Ferraris session.
     #[arg(long)]
-    sections: Option<String>,
+    pub(crate) sections: Option<String>,
 }
 
 impl LogOptions {

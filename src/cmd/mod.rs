@@ -5,6 +5,7 @@ pub mod calibrate;
 pub mod export;
 pub mod navigate;
 pub mod plot_intervals;
+pub mod record;
 pub mod reproduce;
 pub mod simulate;
 pub mod verify;

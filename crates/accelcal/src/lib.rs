@@ -10,6 +10,7 @@ pub mod detect;
 pub mod error;
 pub mod gauge;
 pub mod io;
+pub mod live;
 pub mod model;
 pub mod positions;
 pub mod residual;

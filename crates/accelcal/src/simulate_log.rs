@@ -55,6 +55,18 @@ fn smoothstep(u: f64) -> (f64, f64) {
 /// Simulates a log of a sensor with coefficients `truth` (raw output in its units) held in
 /// random attitudes for the lengths of `spec.static_s`, turned between them by slerp.
 pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) -> SimulatedLog {
+    simulate_log_with(truth, spec, rng, |_, rng| random_attitude(rng))
+}
+
+/// As [`simulate_log`], with the attitude of static interval p (body to world) given by
+/// `attitude(p, rng)` instead of drawn at random: a scripted session, such as a person
+/// following a guide.
+pub fn simulate_log_with(
+    truth: &Coefficients,
+    spec: &LogSpec,
+    rng: &mut ChaCha8Rng,
+    mut attitude: impl FnMut(usize, &mut ChaCha8Rng) -> UnitQuaternion<f64>,
+) -> SimulatedLog {
     let noise = Normal::new(0.0, spec.noise_g.max(0.0)).expect("non-negative noise");
     let gyro_noise = Normal::new(0.0, spec.gyro_noise.unwrap_or(0.0).max(0.0)).expect("noise");
     let dt = 1.0 / spec.rate;
@@ -73,7 +85,7 @@ pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) 
             accel.push(forward(truth, &(a + n)));
             gyro.push(w + Vector3::from_fn(|_, _| gyro_noise.sample(rng)));
         };
-    let mut q = random_attitude(rng);
+    let mut q = attitude(0, rng);
     let mut j = 0usize;
     for (p, &length) in spec.static_s.iter().enumerate() {
         let start = j as f64 * dt;
@@ -87,7 +99,7 @@ pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) 
         if p + 1 == spec.static_s.len() {
             break;
         }
-        let next = random_attitude(rng);
+        let next = attitude(p + 1, rng);
         let duration = rng.random_range(spec.move_s.0..=spec.move_s.1);
         let relative = q.inverse() * next;
         let (axis, angle) = relative

@@ -65,7 +65,7 @@ impl Log {
 }
 
 /// Default names of a headerless file's columns, by its width.
-fn default_columns(width: usize) -> Option<&'static [&'static str]> {
+pub fn default_columns(width: usize) -> Option<&'static [&'static str]> {
     match width {
         3 => Some(&["ax", "ay", "az"]),
         4 => Some(&["t", "ax", "ay", "az"]),

@@ -1,0 +1,9 @@
+//! A live calibration session: the lines of a sensor's stream ([`line`]) and the guide that
+//! leads the user through the poses ([`guide`]). The session's log is calibrated afterwards
+//! by the same detection and fit as any log ([`crate::detect::calibrate_log`]).
+
+pub mod guide;
+pub mod line;
+
+pub use guide::{Event, Guide, GuideOptions};
+pub use line::{Line, LineParser, Sample};
