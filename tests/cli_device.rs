@@ -239,3 +239,23 @@ fn autopilot_exports_refuse_raw_counts() {
         assert!(stderr(&o).contains("--unit m/s^2"), "{}", stderr(&o));
     }
 }
+
+/// The README's Rust example ("Using a calibration on your device"), line for line, on a
+/// Table 2 calibration: it must compile, and its reading must equal the library's inverse.
+#[test]
+fn the_readme_rust_example_calibrates_a_reading() -> Result<(), Box<dyn std::error::Error>> {
+    use accelcal::{io::read_calibration, model::Inverse};
+    let dir = tempfile::tempdir()?;
+    write_calibration(dir.path(), "cal.json", TABLE2, Model::Paper15);
+    let cal = read_calibration(&dir.path().join("cal.json"))?;
+    let inverse = Inverse::new(&cal.coefficients)?;
+    let raw: [i16; 3] = [412, -37, 4203];
+    let n = Vector3::from(raw.map(f64::from));
+    let a = inverse.apply(&n)? * cal.g_local;
+    let a: [f32; 3] = a.map(|v| v as f32).into();
+    let want = Inverse::new(&TABLE2)?.apply(&Vector3::new(412.0, -37.0, 4203.0))? * G;
+    for i in 0..3 {
+        assert!((f64::from(a[i]) - want[i]).abs() < 1e-5 * want.norm());
+    }
+    Ok(())
+}
