@@ -24,12 +24,8 @@ fn write_calibration(dir: &Path, name: &str, c: Coefficients, model: Model) {
     let fit = FitSummary {
         method: "lm".into(),
         positions: 24,
-        sigma: 0.0,
-        residual_rms_g: 0.0,
-        evaluations: 0,
-        seed: None,
         runs: 1,
-        stopped_by: Default::default(),
+        ..FitSummary::default()
     };
     let cal = Calibration::new(model, &units, c, [None; COUNT], fit);
     let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();

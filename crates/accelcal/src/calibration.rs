@@ -5,7 +5,7 @@ use crate::gauge::not_identifiable;
 use std::collections::BTreeMap;
 
 /// How a calibration was obtained (the `fit` object of the calibration file, SPEC §9).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct FitSummary {
     /// The method: lm, turntable, nafsa, oafsa, safsa or nafsa-joint.
     pub method: String,

@@ -30,25 +30,29 @@ pub struct Export {
     pub warnings: Vec<String>,
 }
 
+/// E⁻¹ and M⁻¹ = (diag(K)·E)⁻¹ of `cal`, refused in words when either is singular or not
+/// finite (no export can apply such a calibration).
+pub(crate) fn inverses(cal: &Calibration) -> Result<(Matrix3<f64>, Matrix3<f64>)> {
+    let c = &cal.coefficients;
+    let finite_inverse =
+        |m: Matrix3<f64>| m.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
+    let e_inv = finite_inverse(c.e_matrix())
+        .ok_or_else(|| Error::Data("the calibration's misalignment matrix is singular".into()))?;
+    let m_inv = finite_inverse(c.linear_matrix())
+        .filter(|_| c.k().iter().all(|k| k.abs() > 0.0))
+        .ok_or_else(|| Error::Data("the calibration has a zero scale factor".into()))?;
+    Ok((e_inv, m_inv))
+}
+
 /// The parts both exports need: E⁻¹, b = K⊙A0 (raw units) and the warnings.
 fn linear_parts(
     cal: &Calibration,
     tool: &str,
 ) -> Result<(Matrix3<f64>, Vector3<f64>, Vec<String>)> {
     let c = &cal.coefficients;
-    let e_inv = c
-        .e_matrix()
-        .try_inverse()
-        .filter(|m| m.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| Error::Data("the calibration's misalignment matrix is singular".into()))?;
-    if c.k().iter().any(|k| !(k.abs() > 0.0)) {
-        return Err(Error::Data(
-            "the calibration has a zero scale factor".into(),
-        ));
-    }
+    let (e_inv, m_inv) = inverses(cal)?;
     let mut warnings = Vec::new();
     let bias = c.k().component_mul(&c.a0());
-    let m_inv = c.linear_matrix().try_inverse().unwrap_or(e_inv);
     if let Some(w) = k2_warning(cal, tool, |n| m_inv * (n - bias)) {
         warnings.push(w);
     }

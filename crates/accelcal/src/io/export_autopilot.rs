@@ -33,6 +33,17 @@ struct PerAxis {
     warnings: Vec<String>,
 }
 
+impl PerAxis {
+    /// One line per parameter, offsets first: `line(axis, "offset" | "scale", value)`.
+    fn write(&self, out: &mut String, line: impl Fn(&str, &str, String) -> String) {
+        for (kind, v) in [("offset", &self.offset), ("scale", &self.scale)] {
+            for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+                let _ = writeln!(out, "{}", line(axis, kind, value(v[i])));
+            }
+        }
+    }
+}
+
 fn per_axis(cal: &Calibration, tool: &str) -> Result<PerAxis> {
     let to_ms2 = match cal.output_unit.as_str() {
         "m/s^2" | "m/s2" | "m/s²" => 1.0,
@@ -46,11 +57,7 @@ fn per_axis(cal: &Calibration, tool: &str) -> Result<PerAxis> {
         }
     };
     let c = &cal.coefficients;
-    let m_inv = c
-        .linear_matrix()
-        .try_inverse()
-        .filter(|m| m.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| Error::Data("the calibration's linear part diag(K)·E is singular".into()))?;
+    let (_, m_inv) = super::export::inverses(cal)?;
     let bias = c.k().component_mul(&c.a0());
     let d = Matrix3::from_diagonal(&m_inv.diagonal());
     let error_mg = worst_case_error_mg(cal, |n| d * (n - bias));
@@ -109,12 +116,10 @@ pub fn to_px4(cal: &Calibration) -> Result<Export> {
     );
     out.push_str("# Set CAL_ACC0_ID to the device id of the sensor this calibration is for.\n#\n");
     out.push_str("# Vehicle-Id Component-Id Name Value Type\n");
-    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
-        let _ = writeln!(out, "1\t1\tCAL_ACC0_{axis}OFF\t{}\t9", value(p.offset[i]));
-    }
-    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
-        let _ = writeln!(out, "1\t1\tCAL_ACC0_{axis}SCALE\t{}\t9", value(p.scale[i]));
-    }
+    p.write(&mut out, |axis, kind, v| {
+        let name = if kind == "offset" { "OFF" } else { "SCALE" };
+        format!("1\t1\tCAL_ACC0_{axis}{name}\t{v}\t9")
+    });
     Ok(Export {
         text: out,
         warnings: p.warnings,
@@ -132,12 +137,10 @@ pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
          offsets in m/s^2.",
     );
     out.push_str("# INS_ACC_ID must be the device id of the sensor this calibration is for.\n");
-    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
-        let _ = writeln!(out, "INS_ACCOFFS_{axis},{}", value(p.offset[i]));
-    }
-    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
-        let _ = writeln!(out, "INS_ACCSCAL_{axis},{}", value(p.scale[i]));
-    }
+    p.write(&mut out, |axis, kind, v| {
+        let name = if kind == "offset" { "OFFS" } else { "SCAL" };
+        format!("INS_ACC{name}_{axis},{v}")
+    });
     Ok(Export {
         text: out,
         warnings: p.warnings,
@@ -168,7 +171,6 @@ mod tests {
     use crate::calibration::{FitSummary, Units};
     use crate::coefficients::{COUNT, Coefficients, Model};
     use crate::model::Inverse;
-    use std::collections::BTreeMap;
 
     fn calibration(c: Coefficients, unit: &str) -> Calibration {
         let units = Units {
@@ -178,12 +180,8 @@ mod tests {
         let fit = FitSummary {
             method: "lm".into(),
             positions: 24,
-            sigma: 0.0,
-            residual_rms_g: 0.0,
-            evaluations: 0,
-            seed: None,
             runs: 1,
-            stopped_by: BTreeMap::new(),
+            ..FitSummary::default()
         };
         Calibration::new(Model::Gauge9, &units, c, [None; COUNT], fit)
     }

@@ -52,11 +52,7 @@ pub fn to_c_header(cal: &Calibration) -> Result<Export> {
 /// The C header of `cal`, with `gyro` written as the `accelcal_apply_gyro` twin when given.
 pub fn to_c_header_with(cal: &Calibration, gyro: Option<&LinearTwin>) -> Result<Export> {
     let c = &cal.coefficients;
-    let m_inv = c
-        .linear_matrix()
-        .try_inverse()
-        .filter(|m| m.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| Error::Data("the calibration's linear part diag(K)·E is singular".into()))?;
+    let (_, m_inv) = super::export::inverses(cal)?;
     let bias = c.k().component_mul(&c.a0());
     let quad = m_inv * Matrix3::from_diagonal(&c.k2());
     let steps = if c.k2().iter().all(|&v| v == 0.0) {

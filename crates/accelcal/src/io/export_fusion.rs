@@ -12,7 +12,7 @@
 
 use super::export::{Export, k2_warning};
 use crate::calibration::Calibration;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::fmt::Write;
 
 /// A float literal with the 9 significant digits that identify a 32-bit float.
@@ -23,20 +23,10 @@ fn lit(v: f64) -> String {
 /// The Fusion calibration header of `cal`.
 pub fn to_fusion(cal: &Calibration) -> Result<Export> {
     let c = &cal.coefficients;
-    let e_inv = c
-        .e_matrix()
-        .try_inverse()
-        .filter(|m| m.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| Error::Data("the calibration's misalignment matrix is singular".into()))?;
-    if c.k().iter().any(|k| !(k.abs() > 0.0)) {
-        return Err(Error::Data(
-            "the calibration has a zero scale factor".into(),
-        ));
-    }
+    let (e_inv, m_inv) = super::export::inverses(cal)?;
     let sensitivity = c.k().map(|k| 1.0 / k);
     let offset = c.k().component_mul(&c.a0());
-    let linear = e_inv * nalgebra::Matrix3::from_diagonal(&sensitivity);
-    let warnings = k2_warning(cal, "Fusion", |n| linear * (n - offset))
+    let warnings = k2_warning(cal, "Fusion", |n| m_inv * (n - offset))
         .into_iter()
         .collect();
     let mut out = String::new();
