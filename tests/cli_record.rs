@@ -378,3 +378,49 @@ fn raw_lines_on_stdin_that_end_mid_pose() {
         2
     );
 }
+
+/// Ctrl-C while the sensor is streaming: the log keeps every line and the message says how
+/// to calibrate it later (exit 1).
+#[test]
+fn ctrl_c_keeps_the_log_and_says_how_to_calibrate_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut lines = session(false).lines;
+    lines.truncate(1500);
+    let mut c = record(d, &["-", "--log", "s.log", "--out", "cal.json"]);
+    c.stdin(Stdio::piped());
+    let mut child = spawn(c);
+    // The stream stays open (stdin is kept), as a live sensor's would.
+    let mut stdin = child.stdin.take().unwrap();
+    stdin
+        .write_all((lines.join("\n") + "\n").as_bytes())
+        .unwrap();
+    let start = Instant::now();
+    let readings = 1500 - 2;
+    while start.elapsed() < Duration::from_secs(20) {
+        let text = std::fs::read_to_string(d.join("s.log")).unwrap_or_default();
+        if text.lines().filter(|l| !l.starts_with('#')).count() >= readings {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = wait(child, Duration::from_secs(20));
+    drop(stdin);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("interrupted after"), "{err}");
+    assert!(
+        err.contains("accelcal calibrate s.log --init-static 5"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(d.join("s.log")).unwrap();
+    assert_eq!(
+        log.lines().filter(|l| !l.starts_with('#')).count(),
+        readings
+    );
+}

@@ -33,7 +33,11 @@ fn every_coefficient_survives_the_file_bit_for_bit() {
         let text = serde_json::to_string_pretty(&to_json(&cal)).unwrap();
         let back = parse_calibration("mem", &text).unwrap();
         for k in 0..COUNT {
-            assert_eq!(back.coefficients.0[k].to_bits(), v[k].to_bits(), "coefficient {k}");
+            assert_eq!(
+                back.coefficients.0[k].to_bits(),
+                v[k].to_bits(),
+                "coefficient {k}"
+            );
         }
         assert_eq!(back.fit.sigma.to_bits(), cal.fit.sigma.to_bits());
     }
