@@ -23,6 +23,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Options of `accelcal record`.
 #[derive(clap::Args)]
+#[command(mut_arg("init_static", |a| a.help(
+    "Length in seconds of the initial rest, which learns the noise and is the first pose \
+     [default: 5]"
+)))]
+#[command(mut_arg("plot", |a| a.help(
+    "The plot of |a| − g per static interval before and after calibration (SVG) [default: \
+     OUT with the extension .svg]"
+)))]
 pub struct Args {
     /// `-` reads the stream from standard input (instead of --port).
     source: Option<String>,
