@@ -271,6 +271,60 @@ mod tests {
         assert!(e.contains("too strong"), "{e}");
     }
 
+    /// The gyroscope hook: a linear twin is written beside the accelerometer's functions,
+    /// compiles with the same strict flags, and computes G·(raw − bias).
+    #[test]
+    fn a_linear_twin_compiles_and_applies_its_map() {
+        let cal = crate::calibration::Calibration::new(
+            crate::coefficients::Model::Paper15,
+            &crate::calibration::Units::default(),
+            TABLE2,
+            [None; crate::coefficients::COUNT],
+            crate::calibration::FitSummary::default(),
+        );
+        let twin = LinearTwin {
+            name: "accelcal_apply_gyro".into(),
+            prefix: "ACCELCAL_GYRO".into(),
+            output: "angular rate in rad/s".into(),
+            matrix: Matrix3::new(1e-3, 2e-6, 0.0, -1e-6, 1.1e-3, 3e-6, 0.0, 0.0, 0.9e-3),
+            bias: Vector3::new(12.0, -7.5, 3.25),
+        };
+        let header = to_c_header_with(&cal, Some(&twin)).unwrap().text;
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("accelcal.h"), header).unwrap();
+        let main = "#include <stdio.h>\n#include \"accelcal.h\"\nint main(void)\n{\n    \
+                    const double raw[3] = {100.0, -200.0, 50.0};\n    double w[3];\n    \
+                    float wf[3];\n    const float rf[3] = {100.0f, -200.0f, 50.0f};\n    \
+                    accelcal_apply_gyro(raw, w);\n    accelcal_apply_gyro_f(rf, wf);\n    \
+                    printf(\"%.17g %.17g %.17g %.9g\\n\", w[0], w[1], w[2], wf[0]);\n    \
+                    return 0;\n}\n";
+        std::fs::write(dir.path().join("main.c"), main).unwrap();
+        let cc = std::process::Command::new("cc")
+            .current_dir(dir.path())
+            .args([
+                "-std=c99", "-Wall", "-Wextra", "-Werror", "main.c", "-o", "main",
+            ])
+            .output()
+            .expect("a C compiler `cc`");
+        assert!(
+            cc.status.success(),
+            "{}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+        let out = std::process::Command::new(dir.path().join("main"))
+            .output()
+            .unwrap();
+        let v: Vec<f64> = String::from_utf8_lossy(&out.stdout)
+            .split_whitespace()
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let want = twin.matrix * (Vector3::new(100.0, -200.0, 50.0) - twin.bias);
+        for i in 0..3 {
+            assert!((v[i] - want[i]).abs() < 1e-15, "{v:?} vs {want}");
+        }
+        assert!((v[3] - want[0]).abs() < 1e-7 * want.norm());
+    }
+
     #[test]
     fn literals_read_back_exactly() {
         for v in [9.80655, -0.006662897, 701.887665, 1e-300, 0.0] {
