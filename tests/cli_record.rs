@@ -424,3 +424,25 @@ fn ctrl_c_keeps_the_log_and_says_how_to_calibrate_it() {
         readings
     );
 }
+
+/// A stream without a time column and no --rate is a usage error (exit 2) at the first
+/// reading, naming the fix; the empty log is not left behind to block the corrected command.
+#[test]
+fn a_stream_without_times_needs_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut c = record(d, &["-", "--log", "s.log", "--out", "cal.json"]);
+    c.stdin(Stdio::piped());
+    let mut child = spawn(c);
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"ax,ay,az\n1,2,4100\n1,2,4101\n")
+        .unwrap();
+    let o = wait(child, Duration::from_secs(20));
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--rate HZ"), "{err}");
+    assert!(!d.join("s.log").exists());
+}

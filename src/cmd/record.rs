@@ -318,8 +318,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         line_no: 0,
         poses,
     };
-    let result = session.run(BufReader::new(input), &mut screen);
-    let (bad, outcome) = result?;
+    let (bad, outcome) = match session.run(BufReader::new(input), &mut screen) {
+        Ok(r) => r,
+        Err(e) => {
+            // A usage error at the first reading (no time for the stream): the log holds no
+            // data yet, and keeping it would only make the corrected command refuse it.
+            let text = std::fs::read_to_string(&a.log).unwrap_or_default();
+            if text
+                .lines()
+                .all(|l| l.starts_with("# accelcal") || l.starts_with("# header:"))
+            {
+                let _ = std::fs::remove_file(&a.log);
+            }
+            return Err(e);
+        }
+    };
     if bad > 0 {
         let text =
             format!("{bad} lines could not be read as readings (kept in the log as comments)");
