@@ -44,7 +44,7 @@ impl PerAxis {
     }
 }
 
-fn per_axis(cal: &Calibration, tool: &str) -> Result<PerAxis> {
+fn per_axis(cal: &Calibration, tool: &str, id_param: &str) -> Result<PerAxis> {
     let to_ms2 = match cal.output_unit.as_str() {
         "m/s^2" | "m/s2" | "m/s²" => 1.0,
         "g" => STANDARD_G,
@@ -72,15 +72,16 @@ fn per_axis(cal: &Calibration, tool: &str) -> Result<PerAxis> {
     if !dropped.is_empty() {
         warnings.push(format!(
             "{tool} corrects each axis by an offset and a scale only: {} of this calibration \
-             are dropped, an error of up to {error_mg:.3} mg over all directions of a 1 g \
+             {} dropped, an error of up to {error_mg:.3} mg over all directions of a 1 g \
              specific force",
-            dropped.join(" and ")
+            dropped.join(" and "),
+            if dropped.len() == 1 { "is" } else { "are" }
         ));
     }
     warnings.push(format!(
         "{tool} applies a calibration only to the sensor whose device id it was made for: set \
-         the id parameter to your accelerometer's (read it from the vehicle) when you load \
-         this file"
+         {id_param} to your accelerometer's id (read it from the vehicle) when you load this \
+         file"
     ));
     Ok(PerAxis {
         offset: bias * to_ms2,
@@ -106,7 +107,7 @@ fn header(cal: &Calibration, out: &mut String, model: &str) {
 
 /// The PX4 parameter file (QGroundControl format) of `cal`, for accelerometer instance 0.
 pub fn to_px4(cal: &Calibration) -> Result<Export> {
-    let p = per_axis(cal, "PX4")?;
+    let p = per_axis(cal, "PX4", "CAL_ACC0_ID")?;
     let mut out = String::from("# Onboard parameters for Vehicle 1\n#\n");
     header(
         cal,
@@ -128,7 +129,7 @@ pub fn to_px4(cal: &Calibration) -> Result<Export> {
 
 /// The ArduPilot parameter file (`NAME,VALUE` lines) of `cal`, for the first IMU.
 pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
-    let p = per_axis(cal, "ArduPilot")?;
+    let p = per_axis(cal, "ArduPilot", "INS_ACC_ID")?;
     let mut out = String::new();
     header(
         cal,
