@@ -153,6 +153,20 @@ fn record(dir: &Path, args: &[&str]) -> Command {
     c
 }
 
+/// Readings (lines that are not comments) in the log at `path`.
+fn readings_in(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    text.lines().filter(|l| !l.starts_with('#')).count()
+}
+
+/// Waits (at most 20 s) until the log at `path` holds `n` readings.
+fn wait_for_readings(path: &Path, n: usize) {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(20) && readings_in(path) < n {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 /// Held while a pseudo-terminal is created and while a process is spawned: the pty's file
 /// descriptors are inheritable until they are re-made close-on-exec, and a child that
 /// inherited the master would keep the device "connected" after the harness hangs up.
@@ -191,14 +205,7 @@ fn pty_stream(lines: Vec<String>, hang_up_after: Option<(std::path::PathBuf, usi
             }
         }
         if let Some((log, readings)) = hang_up_after {
-            let start = Instant::now();
-            while start.elapsed() < Duration::from_secs(20) {
-                let text = std::fs::read_to_string(&log).unwrap_or_default();
-                if text.lines().filter(|l| !l.starts_with('#')).count() >= readings {
-                    break;
-                }
-                std::thread::sleep(Duration::from_millis(10));
-            }
+            wait_for_readings(&log, readings);
             drop(master);
             return;
         }
@@ -315,8 +322,7 @@ fn a_device_that_vanishes_mid_pose_keeps_the_log() {
         err.contains("in the middle of a pose after 4 of the poses"),
         "{err}"
     );
-    let log = std::fs::read_to_string(d.join("session.log")).unwrap();
-    assert_eq!(log.lines().filter(|l| !l.starts_with('#')).count(), data);
+    assert_eq!(readings_in(&d.join("session.log")), data);
     assert!(!d.join("cal.json").exists());
 }
 
@@ -371,8 +377,8 @@ fn raw_lines_on_stdin_that_end_mid_pose() {
     let message = stopped["message"].as_str().unwrap();
     assert!(message.contains("the stream ended"), "{message}");
     // The log holds the 3 098 readings (t at 100 Hz) and the two garbage lines as comments.
+    assert_eq!(readings_in(&d.join("s.log")), 3098);
     let log = std::fs::read_to_string(d.join("s.log")).unwrap();
-    assert_eq!(log.lines().filter(|l| !l.starts_with('#')).count(), 3098);
     assert_eq!(
         log.lines().filter(|l| l.starts_with("# skipped:")).count(),
         2
@@ -395,15 +401,8 @@ fn ctrl_c_keeps_the_log_and_says_how_to_calibrate_it() {
     stdin
         .write_all((lines.join("\n") + "\n").as_bytes())
         .unwrap();
-    let start = Instant::now();
     let readings = 1500 - 2;
-    while start.elapsed() < Duration::from_secs(20) {
-        let text = std::fs::read_to_string(d.join("s.log")).unwrap_or_default();
-        if text.lines().filter(|l| !l.starts_with('#')).count() >= readings {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_readings(&d.join("s.log"), readings);
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
