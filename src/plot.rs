@@ -1,6 +1,7 @@
 //! Line and point charts as SVG, drawn with the embedded DejaVu Sans so that no system font
 //! is needed. One generic chart serves every figure of the report and of `--plot`.
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::sync::Once;
 
@@ -27,6 +28,8 @@ pub enum Mark {
     Points,
     /// Both.
     LinePoints,
+    /// A dashed polyline (reference values, secondary curves).
+    Dashed,
 }
 
 /// One named series of (x, y) points.
@@ -68,14 +71,88 @@ pub struct Chart {
     pub markers: Vec<f64>,
 }
 
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
+/// Colours that stay apart from each other in print and for the common colour-vision
+/// deficiencies (Okabe–Ito), black first for reference curves.
+const COLORS: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
     RGBColor(0, 0, 0),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
 ];
+
+/// Colour number `i` of the palette (wrapping).
+pub fn color(i: usize) -> RGBColor {
+    COLORS[i % COLORS.len()]
+}
+
+/// A vertical marker line with its legend label.
+#[derive(Clone, Debug)]
+pub struct Marker {
+    /// Where (x).
+    pub x: f64,
+    /// Legend label (markers with the same label share one legend entry).
+    pub label: String,
+    /// Palette colour number.
+    pub color: usize,
+}
+
+/// One panel of a figure: a chart plus the options the report's figures need.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// Title above the panel, x and y labels, series, log y.
+    pub chart: Chart,
+    /// The x axis counts things (runs, positions, iterations): integer tick labels only.
+    pub x_integer: bool,
+    /// Labelled vertical lines.
+    pub markers: Vec<Marker>,
+    /// Palette colour of each series (by default its index).
+    pub colors: Vec<usize>,
+    /// Fixed y range (e.g. the same for every panel of a figure); None fits the data.
+    pub y_range: Option<(f64, f64)>,
+}
+
+impl Panel {
+    /// A panel of `chart` with the default options (its markers unlabelled as
+    /// "re-initialization", as `render_svg` always drew them).
+    pub fn new(chart: Chart) -> Panel {
+        let markers = chart
+            .markers
+            .iter()
+            .map(|&x| Marker {
+                x,
+                label: "re-initialization".into(),
+                color: 5,
+            })
+            .collect();
+        Panel {
+            chart,
+            x_integer: false,
+            markers,
+            colors: Vec::new(),
+            y_range: None,
+        }
+    }
+
+    fn color_of(&self, i: usize) -> RGBColor {
+        color(self.colors.get(i).copied().unwrap_or(i))
+    }
+}
+
+/// A figure: a title and panels laid out in a grid.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// Title above all panels.
+    pub title: String,
+    /// The panels, row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row.
+    pub columns: usize,
+    /// Size of one panel in pixels (width, height).
+    pub panel_size: (u32, u32),
+}
 
 fn usable(p: &(f64, f64), log_y: bool) -> bool {
     p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0)
@@ -97,72 +174,159 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A tick label: plain decimals for ordinary magnitudes, scientific otherwise.
-fn tick_label(v: &f64) -> String {
-    let a = v.abs();
-    if a == 0.0 || (1e-2..1e5).contains(&a) {
-        format!("{v:.3}")
-            .trim_end_matches('0')
-            .trim_end_matches('.')
-            .to_string()
+/// Tick labels of a linear axis over [lo, hi] in one notation for the whole axis: plain
+/// decimals with a fixed number of places for ordinary magnitudes, otherwise mantissas of one
+/// common power of ten; zero is "0". With `integer`, only whole numbers are labelled.
+pub fn axis_labels(lo: f64, hi: f64, integer: bool) -> impl Fn(&f64) -> String {
+    // plotters puts about ten ticks on an axis; the places follow their step.
+    let raw = ((hi - lo) / 10.0).abs().max(f64::MIN_POSITIVE);
+    // The tick step plotters picks: 1, 2 or 5 times a power of ten, at least `raw`.
+    let decade = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|s| *s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * decade);
+    let magnitude = lo.abs().max(hi.abs());
+    let scientific = !(1e-3..1e5).contains(&magnitude);
+    let exponent = if scientific {
+        magnitude.log10().floor() as i32
     } else {
-        format!("{v:.2e}")
+        0
+    };
+    let unit = 10f64.powi(exponent);
+    let places = ((-(step / unit).log10() - 1e-9).ceil().max(0.0) as usize).min(9);
+    move |v: &f64| {
+        let v = *v;
+        if v.abs() < 1e-9 * step {
+            return "0".into();
+        }
+        if integer {
+            return if (v - v.round()).abs() < 1e-6 {
+                format!("{}", v.round() as i64)
+            } else {
+                String::new()
+            };
+        }
+        if scientific {
+            format!("{:.*}e{exponent}", places, v / unit)
+        } else {
+            format!("{v:.places$}")
+        }
     }
 }
 
-/// Renders `chart` as an SVG document.
+/// Renders `chart` as an SVG document (one panel, legend beside it).
 pub fn render_svg(chart: &Chart) -> anyhow::Result<String> {
+    render_figure(&Figure {
+        title: String::new(),
+        panels: vec![Panel::new(chart.clone())],
+        columns: 1,
+        panel_size: (900, 520),
+    })
+}
+
+/// Width of the legend strip right of a panel (px): room for its longest label.
+fn legend_width(panel: &Panel) -> u32 {
+    let longest = panel
+        .chart
+        .series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .chain(panel.markers.iter().map(|m| m.label.chars().count()))
+        .max()
+        .unwrap_or(0);
+    (50 + 8 * longest as u32).min(320)
+}
+
+/// Renders a figure of one or more panels as an SVG document. Each panel's legend sits in a
+/// strip to its right, so that it never hides data.
+pub fn render_figure(figure: &Figure) -> anyhow::Result<String> {
     register_fonts();
+    let columns = figure.columns.max(1);
+    let rows = figure.panels.len().div_ceil(columns).max(1);
+    let title_height = if figure.title.is_empty() { 0 } else { 36 };
+    let size = (
+        figure.panel_size.0 * columns as u32,
+        figure.panel_size.1 * rows as u32 + title_height,
+    );
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE)?;
-        let points = || {
-            chart
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter())
-                .filter(|p| usable(p, chart.log_y))
-        };
-        let (x0, x1) = range(points().map(|p| p.0));
-        let mut builder = ChartBuilder::on(&root);
-        builder
-            .caption(&chart.title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(90);
-        if chart.log_y {
-            let (lo, hi) = points().fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
-                (lo.min(p.1), hi.max(p.1))
-            });
-            let (lo, hi) = if lo.is_finite() && hi > 0.0 {
-                (lo / 2.0, hi * 2.0)
-            } else {
-                (1e-3, 1.0)
-            };
-            let mut ctx = builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale())?;
-            ctx.configure_mesh()
-                .x_desc(&chart.x_label)
-                .y_desc(&chart.y_label)
-                .y_label_formatter(&|v| format!("{v:.1e}"))
-                .draw()?;
-            draw_series(&mut ctx, chart, lo..hi)?;
+        let body = if figure.title.is_empty() {
+            root.clone()
         } else {
-            let (y0, y1) = range(points().map(|p| p.1));
-            let mut ctx = builder.build_cartesian_2d(x0..x1, y0..y1)?;
-            ctx.configure_mesh()
-                .x_desc(&chart.x_label)
-                .y_desc(&chart.y_label)
-                .y_label_formatter(&|v| {
-                    // A tick at zero computed as 1e-17 is zero.
-                    tick_label(&if v.abs() < 1e-9 * (y1 - y0) { 0.0 } else { *v })
-                })
-                .draw()?;
-            draw_series(&mut ctx, chart, y0..y1)?;
+            root.titled(&figure.title, ("sans-serif", 22))?
+        };
+        for (panel, area) in figure.panels.iter().zip(body.split_evenly((rows, columns))) {
+            draw_panel(&area, panel)?;
         }
         root.present()?;
     }
     Ok(svg)
+}
+
+fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> anyhow::Result<()> {
+    let chart = &panel.chart;
+    let (width, _) = area.dim_in_pixel();
+    let has_legend = chart.series.iter().any(|s| !s.name.is_empty()) || !panel.markers.is_empty();
+    let (plot_area, legend_area) = if has_legend {
+        area.split_horizontally(width.saturating_sub(legend_width(panel)))
+    } else {
+        area.split_horizontally(width)
+    };
+    let points = || {
+        chart
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| usable(p, chart.log_y))
+    };
+    let (x0, x1) = range(points().map(|p| p.0));
+    let mut builder = ChartBuilder::on(&plot_area);
+    builder
+        .caption(&chart.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(42)
+        .y_label_area_size(80);
+    let x_format = axis_labels(x0, x1, panel.x_integer);
+    if chart.log_y {
+        let (lo, hi) = panel.y_range.unwrap_or_else(|| {
+            let (lo, hi) = points().fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
+                (lo.min(p.1), hi.max(p.1))
+            });
+            if lo.is_finite() && hi > 0.0 {
+                (lo / 2.0, hi * 2.0)
+            } else {
+                (1e-3, 1.0)
+            }
+        });
+        let mut ctx = builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale())?;
+        ctx.configure_mesh()
+            .x_desc(&chart.x_label)
+            .y_desc(&chart.y_label)
+            .x_label_formatter(&x_format)
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()?;
+        draw_series(&mut ctx, panel, lo..hi)?;
+    } else {
+        let (y0, y1) = panel
+            .y_range
+            .unwrap_or_else(|| range(points().map(|p| p.1)));
+        let mut ctx = builder.build_cartesian_2d(x0..x1, y0..y1)?;
+        ctx.configure_mesh()
+            .x_desc(&chart.x_label)
+            .y_desc(&chart.y_label)
+            .x_label_formatter(&x_format)
+            .y_label_formatter(&axis_labels(y0, y1, false))
+            .draw()?;
+        draw_series(&mut ctx, panel, y0..y1)?;
+    }
+    if has_legend {
+        draw_legend(&legend_area, panel)?;
+    }
+    Ok(())
 }
 
 fn draw_series<'a, Y>(
@@ -171,50 +335,88 @@ fn draw_series<'a, Y>(
         SVGBackend<'a>,
         Cartesian2d<plotters::coord::types::RangedCoordf64, Y>,
     >,
-    chart: &Chart,
+    panel: &Panel,
     y_span: std::ops::Range<f64>,
 ) -> anyhow::Result<()>
 where
     Y: Ranged<ValueType = f64>,
 {
+    let chart = &panel.chart;
     for (i, s) in chart.series.iter().enumerate() {
-        let color = COLORS[i % COLORS.len()];
+        let color = panel.color_of(i);
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
             .copied()
             .filter(|p| usable(p, chart.log_y))
             .collect();
-        let legend = |c: RGBColor| move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c);
-        if matches!(s.mark, Mark::Line | Mark::LinePoints) {
-            ctx.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                .label(&s.name)
-                .legend(legend(color));
+        match s.mark {
+            Mark::Line | Mark::LinePoints => {
+                ctx.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?;
+            }
+            Mark::Dashed => {
+                ctx.draw_series(DashedLineSeries::new(
+                    pts.clone(),
+                    8,
+                    5,
+                    color.stroke_width(2),
+                ))?;
+            }
+            Mark::Points => {}
         }
         if matches!(s.mark, Mark::Points | Mark::LinePoints) {
-            let series = ctx.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
-            if s.mark == Mark::Points {
-                series.label(&s.name).legend(legend(color));
-            }
+            ctx.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
         }
     }
-    let marker = RGBColor(255, 127, 14);
-    for (k, &x) in chart.markers.iter().enumerate() {
-        let line = ctx.draw_series(LineSeries::new(
-            vec![(x, y_span.start), (x, y_span.end)],
-            marker.stroke_width(2),
+    for m in &panel.markers {
+        ctx.draw_series(DashedLineSeries::new(
+            vec![(m.x, y_span.start), (m.x, y_span.end)],
+            6,
+            4,
+            color(m.color).stroke_width(2),
         ))?;
-        if k == 0 {
-            line.label("re-initialization").legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], marker.stroke_width(2))
-            });
+    }
+    Ok(())
+}
+
+/// The legend: one row per named series and per marker label, the swatch drawn as the series
+/// is (same colour, width and marks).
+fn draw_legend(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> anyhow::Result<()> {
+    let mut y = 44;
+    let text = ("sans-serif", 14).into_font().color(&BLACK);
+    let mut row = |label: &str, c: RGBColor, mark: Mark| -> anyhow::Result<()> {
+        let (x0, x1) = (6, 34);
+        match mark {
+            Mark::Dashed => {
+                for k in 0..2 {
+                    area.draw(&PathElement::new(
+                        vec![(x0 + k * 16, y), (x0 + k * 16 + 10, y)],
+                        c.stroke_width(2),
+                    ))?;
+                }
+            }
+            Mark::Points => {}
+            _ => area.draw(&PathElement::new(vec![(x0, y), (x1, y)], c.stroke_width(2)))?,
+        }
+        if matches!(mark, Mark::Points | Mark::LinePoints) {
+            area.draw(&Circle::new(((x0 + x1) / 2, y), 3, c.filled()))?;
+        }
+        area.draw(&Text::new(label.to_string(), (x1 + 8, y - 7), text.clone()))?;
+        y += 22;
+        Ok(())
+    };
+    for (i, s) in panel.chart.series.iter().enumerate() {
+        if !s.name.is_empty() {
+            row(&s.name, panel.color_of(i), s.mark)?;
         }
     }
-    ctx.configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
+    let mut seen: Vec<&str> = Vec::new();
+    for m in &panel.markers {
+        if !seen.contains(&m.label.as_str()) {
+            seen.push(&m.label);
+            row(&m.label, color(m.color), Mark::Dashed)?;
+        }
+    }
     Ok(())
 }
 

@@ -56,12 +56,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         _ => return usage("give either --data FILE or --simulate"),
     };
-    let v = verify(
-        &cal.coefficients,
-        &positions,
-        cal.g_local,
-        cal.model.is_gauge_fixed(),
-    )?;
+    // One rule for every model: the summary is the error after removing the frame rotation,
+    // which a gravity-only calibration cannot determine (gauge12 fixes it by convention,
+    // paper15 leaves it where its start was); the error as calibrated is shown beside it.
+    let v = verify(&cal.coefficients, &positions, cal.g_local, true)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&to_json(&v))?);
     } else {
@@ -84,6 +82,7 @@ pub fn to_json(v: &Verification) -> serde_json::Value {
         "rotation_arcsec": v.rotation_arcsec,
         "aligned": v.aligned,
         "unaligned": { "mean_mg": arr(&v.unaligned.mean_mg), "std_mg": arr(&v.unaligned.std_mg) },
+        "summary": "mean_mg and std_mg are after removing the frame rotation (rotation_arcsec); unaligned keeps the calibrated frame",
     })
 }
 
@@ -93,7 +92,11 @@ fn print_table(v: &Verification) {
         "#", "Ax_T", "Ay_T", "Az_T", "Ax_c", "Ay_c", "Az_c", "dAx mg", "dAy mg", "dAz mg"
     );
     for (j, p) in v.positions.iter().enumerate() {
-        let cells: Vec<String> = p.row().iter().map(|x| format!("{x:>10.6}")).collect();
+        let cells: Vec<String> = p
+            .row()
+            .iter()
+            .map(|x| format!("{:>10}", crate::report::format::fixed(*x, 6)))
+            .collect();
         println!(
             "{:>3} {}   {}   {}",
             j + 1,
@@ -102,30 +105,30 @@ fn print_table(v: &Verification) {
             cells[6..].join(" ")
         );
     }
-    let s = &v.stats;
     println!(
-        "mean (mg): {:>10.6} {:>10.6} {:>10.6}",
-        s.mean_mg.x, s.mean_mg.y, s.mean_mg.z
+        "rotation between the calibrated and the known frame: {:.3} arcsec (removed in the \
+         table above and in the summary, for every model: a gravity-only calibration cannot \
+         determine it)",
+        v.rotation_arcsec
     );
     println!(
-        "std  (mg): {:>10.6} {:>10.6} {:>10.6}",
-        s.std_mg.x, s.std_mg.y, s.std_mg.z
+        "{:<34} {:>10} {:>10} {:>10}   {:>10} {:>10} {:>10}",
+        "", "mean x mg", "mean y mg", "mean z mg", "std x mg", "std y mg", "std z mg"
     );
-    println!(
-        "rotation between the calibrated and the known frame: {:.3} arcsec ({})",
-        v.rotation_arcsec,
-        if v.aligned {
-            "removed above"
-        } else {
-            "not removed"
-        }
-    );
-    if v.aligned {
-        let u = &v.unaligned;
+    for (label, s) in [
+        ("rotation removed (summary)", &v.rotation_removed),
+        ("as calibrated (frame not rotated)", &v.unaligned),
+    ] {
+        let cells: Vec<String> = s
+            .mean_mg
+            .iter()
+            .chain(s.std_mg.iter())
+            .map(|x| format!("{:>10}", crate::report::format::fixed(*x, 6)))
+            .collect();
         println!(
-            "without alignment: mean {:.6?} mg, std {:.6?} mg",
-            u.mean_mg.as_slice(),
-            u.std_mg.as_slice()
+            "{label:<34} {}   {}",
+            cells[..3].join(" "),
+            cells[3..].join(" ")
         );
     }
 }

@@ -36,7 +36,7 @@ pub struct Settings {
 pub enum Frame {
     /// Against Table 2 directly (the swarm's frame when it starts at the truth).
     Table2,
-    /// Both mapped into gauge12 by the RQ decomposition (SPEC §4).
+    /// Both mapped into gauge12 by the RQ decomposition.
     Gauge12,
 }
 
@@ -114,23 +114,49 @@ impl MethodRuns {
 /// One setup of Table 3: a start, a kind of data, and the methods run on it.
 #[derive(Clone, Debug)]
 pub struct Setup {
-    /// Short key (paper_noise_free, paper_noisy, honest).
+    /// Short key of results.json (paper_noise_free, paper_noisy, honest).
     pub key: &'static str,
+    /// Its name for people (a heading of the report).
+    pub title: &'static str,
     /// One line for people.
     pub description: String,
     /// The methods' runs.
     pub methods: Vec<MethodRuns>,
 }
 
-/// A σ trace for Figure 5.
+/// A σ trace for Figure 5: the scale-factor phase run for all of Table 1's G_max iterations
+/// (stall rule off), and where the default stall rule would have stopped it.
 #[derive(Clone, Debug)]
 pub struct Trace {
     /// Method name.
     pub method: &'static str,
-    /// (iteration, best σ, mean σ of the swarm, evaluations so far).
+    /// (iteration, best σ so far, mean σ of the swarm, evaluations so far).
     pub rows: Vec<(u64, f64, f64, u64)>,
     /// Iterations at which the swarm was re-initialized.
     pub reinit: Vec<u64>,
+    /// The last iteration under the default stopping rules (stall after 10 iterations).
+    pub stops_at: u64,
+}
+
+impl Trace {
+    /// The last iteration at or before `stops_at` that improved the best σ: where the curve
+    /// levels off in a default run.
+    pub fn levels_off_at(&self) -> u64 {
+        self.rows
+            .windows(2)
+            .filter(|w| w[1].0 <= self.stops_at && w[1].1 < w[0].1)
+            .map(|w| w[1].0)
+            .last()
+            .unwrap_or(0)
+    }
+
+    /// Best σ at iteration `i`.
+    pub fn best_at(&self, i: u64) -> f64 {
+        self.rows
+            .iter()
+            .find(|r| r.0 == i)
+            .map_or(f64::NAN, |r| r.1)
+    }
 }
 
 /// A verified calibration (Tables 5–7).
@@ -140,6 +166,8 @@ pub struct Verified {
     pub method: String,
     /// The coefficients verified.
     pub coefficients: Coefficients,
+    /// Whether they are gauge-fixed (gauge12: a frame rotated from the body by Q).
+    pub gauge_fixed: bool,
     /// The verification on fresh data.
     pub verification: Verification,
 }
@@ -157,6 +185,36 @@ pub struct Navigated {
     pub uncorrected_final_nmi: Option<f64>,
     /// (t in h, error in nmi) every minute, for Figure 10.
     pub series: Vec<(f64, f64)>,
+    /// (north, east) error (m) at the same minutes, for the difference from perfect.
+    pub north_east_m: Vec<(f64, f64)>,
+    /// For a gauge-fixed calibration, the uncorrected error (t in h, nmi) every minute.
+    pub uncorrected_series: Option<Vec<(f64, f64)>>,
+}
+
+/// What inertial error theory says about Table 8's static test, from its settings: the
+/// gyro drift split about Earth's polar axis, and the periods of the error modes.
+#[derive(Clone, Debug)]
+pub struct NavigationTheory {
+    /// Duration of the test (h).
+    pub hours: f64,
+    /// Latitude (°N).
+    pub latitude_deg: f64,
+    /// Heading of the body x axis (° from north; the unit is level).
+    pub heading_deg: f64,
+    /// Gyro bias along north, east, down (°/h) for this heading.
+    pub gyro_bias_ned_deg_h: [f64; 3],
+    /// The drift component along Earth's polar axis (°/h).
+    pub polar_drift_deg_h: f64,
+    /// The drift component perpendicular to the polar axis (°/h).
+    pub perpendicular_drift_deg_h: f64,
+    /// Secular error of the polar drift after the test (a·cos L·ε_p·t, nmi).
+    pub polar_secular_nmi: f64,
+    /// The same for 0.01 °/h entirely about the polar axis (nmi).
+    pub polar_secular_per_0_01_nmi: f64,
+    /// Schuler period (min).
+    pub schuler_period_min: f64,
+    /// Period of the Earth-rate mode, the sidereal day (h).
+    pub earth_period_h: f64,
 }
 
 /// Everything the report shows.
@@ -186,21 +244,28 @@ pub struct Experiment {
     pub navigated: Vec<Navigated>,
     /// The navigation test's settings in words.
     pub navigation_settings: String,
+    /// Error theory for those settings.
+    pub navigation_theory: NavigationTheory,
     /// Wall time of each part (s).
     pub timing: BTreeMap<String, f64>,
 }
 
-fn progress(total: u64) -> ProgressBar {
-    // indicatif hides the bar by itself when stderr is not a terminal.
+/// A bar for one phase of the experiment, counting `unit`. indicatif draws on stderr and hides
+/// the bar by itself when stderr is not a terminal; a finished phase leaves one line.
+fn progress(phase: &str, total: u64, unit: &str) -> ProgressBar {
     let bar = ProgressBar::new(total);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg:>28} [{bar:30}] {pos}/{len} runs ({elapsed})",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
+    let template =
+        format!("{{prefix:<34}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{msg}} ({{elapsed}})");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(phase.to_string());
     bar
+}
+
+/// Ends a phase's bar, leaving its line with the phase's time.
+fn finish(bar: &ProgressBar, started: Instant) {
+    bar.finish_with_message(format!("done in {:.1} s", started.elapsed().as_secs_f64()));
 }
 
 /// Data of Monte Carlo run `run`: fresh noise for every run (MCS mode `noise`).
@@ -227,6 +292,7 @@ type RunFn<'a> = &'a (dyn Fn(u64, &mut rand_chacha::ChaCha8Rng) -> Estimate + Sy
 fn run_setup(
     settings: &Settings,
     key: &'static str,
+    title: &'static str,
     description: String,
     frame: Frame,
     methods: &[(&'static str, RunFn)],
@@ -240,7 +306,7 @@ fn run_setup(
         .iter()
         .map(|&(method, job)| {
             let started = Instant::now();
-            bar.set_message(format!("{key}/{method}"));
+            bar.set_message(format!("{title}: {method}"));
             let results = repeat(settings.runs, settings.seed, |run, rng| {
                 let out = job(run, rng);
                 bar.inc(1);
@@ -266,6 +332,7 @@ fn run_setup(
         .collect();
     Setup {
         key,
+        title,
         description,
         methods,
     }
@@ -289,8 +356,8 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     let noise_free = simulate_positions(&TABLE2, &paper24(), 0.0, &mut noise_rng(settings.seed, 0));
     let noise_free_readings = noise_free.readings();
     let zero = Coefficients([0.0; COUNT]);
-    let total_jobs = 7 * settings.runs;
-    let bar = progress(total_jobs);
+    let table3_started = Instant::now();
+    let bar = progress("Table 3: Monte Carlo runs", 7 * settings.runs, "runs");
 
     let paper_noise_free = |swarm| {
         let cfg = config(swarm);
@@ -349,7 +416,10 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
         run_setup(
             settings,
             "paper_noise_free",
-            "paper setup: start = Table 2 presets = truth, noise-free data, MCS mode seeds".into(),
+            "Paper setup, noise-free data",
+            "Every category starts at the Table 2 presets, which are the truth; the data are \
+             noise-free and the same in every run, so only the optimizer's random stream changes"
+                .into(),
             Frame::Table2,
             &[("nafsa", &nf_n), ("oafsa", &nf_o)],
             &bar,
@@ -357,8 +427,10 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
         run_setup(
             settings,
             "paper_noisy",
+            "Paper setup with noise (Figures 1–4, Tables 5–8)",
             format!(
-                "paper setup: start = truth, {} g noise, MCS mode noise (fresh noise every run)",
+                "Every category starts at the truth; each run draws fresh white noise of {} g \
+                 per axis on each position mean",
                 settings.noise_g
             ),
             Frame::Table2,
@@ -368,9 +440,12 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
         run_setup(
             settings,
             "honest",
+            "Data-derived start",
             format!(
-                "honest setup: start at the data-derived guess (SPEC §5.4), {} g noise, MCS mode \
-                 noise; compared in gauge12",
+                "Each method starts from what the data alone suggest (scale factors and biases \
+                 from each axis's extreme readings, misalignments and quadratic terms zero); \
+                 fresh noise of {} g every run; compared in gauge12, where the coefficients are \
+                 identifiable",
                 settings.noise_g
             ),
             Frame::Gauge12,
@@ -382,7 +457,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
             &bar,
         ),
     ];
-    bar.finish_and_clear();
+    finish(&bar, table3_started);
     for s in &setups {
         for m in &s.methods {
             timing.insert(format!("{}/{}", s.key, m.method), m.seconds);
@@ -390,6 +465,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     }
 
     let started = Instant::now();
+    let bar = progress("CRLB, Figure 5, Tables 5–7", 3, "parts");
     let (all, g12) = (Frame::Table2.compared(), Frame::Gauge12.compared());
     let gauged = to_gauge12(&TABLE2).expect("Table 2 is regular");
     let truth_readings: Vec<_> = paper24()
@@ -404,9 +480,12 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     let all_readings: Vec<_> = paper24().iter().map(|a| forward(&TABLE2, a)).collect();
     let info15 = Information::new(&jacobian(&TABLE2, &all_readings, &all)?, &all);
     let crlb_paper15 = crlb(&info15, settings.noise_g);
-
+    bar.inc(1);
     let figure5 = figure5_traces(settings)?;
+    bar.inc(1);
     let (verified, paper_pair) = verification(settings, &setups)?;
+    bar.inc(1);
+    finish(&bar, started);
     timing.insert(
         "crlb_figure5_verification".into(),
         started.elapsed().as_secs_f64(),
@@ -416,8 +495,15 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
         seed: settings.seed,
         ..sins::StaticTestConfig::default()
     };
-    let navigated = navigation(&verified, &nav_config)?;
+    let bar = progress(
+        "Table 8: 24-hour navigation",
+        verified.len() as u64 + 1,
+        "calibrations",
+    );
+    let navigated = navigation(&verified, &nav_config, &bar)?;
+    finish(&bar, started);
     timing.insert("table8_navigation".into(), started.elapsed().as_secs_f64());
+    let navigation_theory = navigation_theory(&nav_config);
     let navigation_settings = format!(
         "{} h at {} Hz, level at {:.2}° N {:.2}° E, gyro bias 0.01 °/h per axis and ARW 0.001 °/√h (seed {}), true initial attitude",
         nav_config.hours,
@@ -439,8 +525,46 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
         paper_pair,
         navigated,
         navigation_settings,
+        navigation_theory,
         timing,
     })
+}
+
+/// The error theory of the static test for `config`'s place, heading and gyro biases.
+fn navigation_theory(config: &sins::StaticTestConfig) -> NavigationTheory {
+    use sins::earth::{EARTH_RATE_RAD_S, SEMI_MAJOR_AXIS_M};
+    use sins::static_test::RAD_S_PER_DEG_H;
+    let lat = config.position.latitude_rad();
+    // Level unit: the body axes are the NED axes turned by the heading about down.
+    let c_bn = config.attitude.matrix();
+    let heading_deg = c_bn[(1, 0)].atan2(c_bn[(0, 0)]).to_degrees();
+    let bias_body = config.gyro.bias_rad_s.raw() / RAD_S_PER_DEG_H;
+    let ned = c_bn * bias_body;
+    // Earth's axis in NED is (cos L, 0, −sin L).
+    let axis = nalgebra::Vector3::new(lat.cos(), 0.0, -lat.sin());
+    let polar = ned.dot(&axis);
+    let perpendicular = (ned - axis * polar).norm();
+    let seconds = config.hours * 3600.0;
+    let secular = |eps_deg_h: f64| {
+        SEMI_MAJOR_AXIS_M * lat.cos() * eps_deg_h * RAD_S_PER_DEG_H * seconds / 1852.0
+    };
+    let g = sins::earth::normal_gravity(lat, config.position.height_m());
+    NavigationTheory {
+        hours: config.hours,
+        latitude_deg: lat.to_degrees(),
+        heading_deg: if heading_deg.abs() < 1e-12 {
+            0.0
+        } else {
+            heading_deg
+        },
+        gyro_bias_ned_deg_h: [ned.x, ned.y, ned.z],
+        polar_drift_deg_h: polar,
+        perpendicular_drift_deg_h: perpendicular,
+        polar_secular_nmi: secular(polar).abs(),
+        polar_secular_per_0_01_nmi: secular(0.01),
+        schuler_period_min: 2.0 * std::f64::consts::PI * (SEMI_MAJOR_AXIS_M / g).sqrt() / 60.0,
+        earth_period_h: 2.0 * std::f64::consts::PI / EARTH_RATE_RAD_S / 3600.0,
+    }
 }
 
 /// Table 8: every verified calibration, and ideal accelerometers as the reference, in the
@@ -448,6 +572,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
 fn navigation(
     verified: &[Verified],
     config: &sins::StaticTestConfig,
+    bar: &ProgressBar,
 ) -> anyhow::Result<Vec<Navigated>> {
     use rayon::prelude::*;
     let mut jobs: Vec<(String, Coefficients, Coefficients, bool)> = vec![(
@@ -457,12 +582,7 @@ fn navigation(
         false,
     )];
     for v in verified {
-        jobs.push((
-            v.method.clone(),
-            TABLE2,
-            v.coefficients,
-            v.verification.aligned,
-        ));
+        jobs.push((v.method.clone(), TABLE2, v.coefficients, v.gauge_fixed));
     }
     jobs.par_iter()
         .map(|(method, truth, identified, gauge_fixed)| {
@@ -474,39 +594,62 @@ fn navigation(
                 config,
                 nalgebra::Vector3::zeros(),
             )?;
+            bar.inc(1);
             let r = &out.result;
+            let per_minute = |r: &sins::StaticTestResult| -> Vec<(f64, f64)> {
+                r.times_s
+                    .iter()
+                    .zip(&r.error_nmi)
+                    .step_by(60)
+                    .map(|(t, e)| (t / 3600.0, *e))
+                    .collect()
+            };
             Ok(Navigated {
                 method: method.clone(),
                 final_error_nmi: r.final_error_nmi,
                 max_error: (r.max_error_nmi, r.max_error_time_s),
                 uncorrected_final_nmi: out.uncorrected.as_ref().map(|u| u.final_error_nmi),
-                series: r
-                    .times_s
+                series: per_minute(r),
+                north_east_m: r
+                    .north_error_m
                     .iter()
-                    .zip(&r.error_nmi)
+                    .zip(&r.east_error_m)
                     .step_by(60)
-                    .map(|(t, e)| (t / 3600.0, *e))
+                    .map(|(n, e)| (*n, *e))
                     .collect(),
+                uncorrected_series: out.uncorrected.as_ref().map(per_minute),
             })
         })
         .collect()
 }
 
-/// The scale-factor phase of round 0 of each swarm on run 0 of the paper setup, noisy.
+/// The scale-factor phase of round 0 of each swarm on run 0 of the paper setup, noisy: run for
+/// Table 1's 60 iterations as the paper draws it, and once more with the default stall rule to
+/// know where a normal run stops (the same stream, so the first is a continuation of the second).
 fn figure5_traces(settings: &Settings) -> anyhow::Result<Vec<Trace>> {
     let readings = noisy_data(settings, 0).readings();
     SwarmKind::ALL
         .iter()
         .map(|&swarm| {
-            let cfg = FourPhaseConfig {
-                swarm,
-                max_rounds: 1,
-                ..FourPhaseConfig::default()
-            };
-            let mut rng = afsa::run_rng(settings.seed, 0);
-            let run = four_phase(&readings, &TABLE2, &cfg, &mut rng)?;
-            let phase = &run.phases[0];
+            let scale_phase =
+                |patience| -> anyhow::Result<accelcal::strategy::four_phase::PhaseRecord> {
+                    let cfg = FourPhaseConfig {
+                        swarm,
+                        max_rounds: 1,
+                        patience,
+                        ..FourPhaseConfig::default()
+                    };
+                    let mut rng = afsa::run_rng(settings.seed, 0);
+                    let run = four_phase(&readings, &TABLE2, &cfg, &mut rng)?;
+                    Ok(run.phases[0].clone())
+                };
+            let stops_at = scale_phase(FourPhaseConfig::default().patience)?
+                .trace
+                .last()
+                .map_or(0, |t| t.iteration);
+            let phase = &scale_phase(u64::MAX)?;
             Ok(Trace {
+                stops_at,
                 method: swarm.name(),
                 rows: phase
                     .trace
@@ -547,7 +690,7 @@ fn verification(
             .expect("the paper setup ran this method")
     };
     let mut out = Vec::new();
-    for (method, coefficients, align) in [
+    for (method, coefficients, gauge_fixed) in [
         (
             "conventional",
             turntable::fit(&calibration_data, Model::Paper15)?.coefficients,
@@ -561,10 +704,13 @@ fn verification(
             true,
         ),
     ] {
+        // As calibrated, the paper's procedure; the statistics with the frame rotation
+        // removed are in the verification too, and the report shows both for every method.
         out.push(Verified {
             method: method.to_string(),
             coefficients,
-            verification: verify(&coefficients, &fresh, G_LOCAL, align)?,
+            gauge_fixed,
+            verification: verify(&coefficients, &fresh, G_LOCAL, false)?,
         });
     }
     let noise_free = simulate_positions(&TABLE2, &paper24(), 0.0, &mut noise_rng(0, 0));

@@ -3,11 +3,12 @@
 
 pub mod experiment;
 pub mod figures;
+pub mod format;
 pub mod markdown;
 pub mod paper;
 pub mod results;
 
-use crate::plot::{Chart, render_svg};
+use crate::plot::{Figure, render_figure};
 use accelcal::coefficients::Category;
 use std::path::Path;
 
@@ -29,7 +30,7 @@ pub fn write_report(e: &experiment::Experiment, dir: &Path, force: bool) -> anyh
             serde_json::to_string_pretty(&e.timing)? + "\n",
         ),
     ];
-    let charts: Vec<(&str, Chart)> = vec![
+    let figures: Vec<(&str, Figure)> = vec![
         (
             "figure1_scale.svg",
             figures::category_estimates(e, Category::Scale),
@@ -52,8 +53,8 @@ pub fn write_report(e: &experiment::Experiment, dir: &Path, force: bool) -> anyh
         ("figure9_z_errors.svg", figures::verification_errors(e, 2)),
         ("figure10_navigation.svg", figures::navigation_errors(e)),
     ];
-    for (name, chart) in charts {
-        files.push((name, render_svg(&chart)?));
+    for (name, figure) in figures {
+        files.push((name, render_figure(&figure)?));
     }
     for (name, _) in &files {
         let path = dir.join(name);

@@ -58,14 +58,36 @@ pub struct Verification {
     pub positions: Vec<VerifiedPosition>,
     /// Statistics of `positions`.
     pub stats: ErrorStats,
-    /// Statistics without the alignment.
+    /// Statistics without the alignment: the calibrated frame as it is.
     pub unaligned: ErrorStats,
+    /// Statistics after removing the rotation, whatever `aligned` says: the calibration's error
+    /// apart from its frame's orientation, which no gravity-only calibration determines (a
+    /// gauge-fixed model puts it in gauge12's frame, paper15 leaves it where its start was).
+    pub rotation_removed: ErrorStats,
     /// The rotation from the calibrated to the known frame, as estimated (Wahba).
     pub rotation: Matrix3<f64>,
     /// Its angle (arcsec).
     pub rotation_arcsec: f64,
     /// Whether `positions` are aligned.
     pub aligned: bool,
+    /// The m/s² of one g used for `positions`.
+    pub g_local: f64,
+}
+
+impl Verification {
+    /// The error per position (mg) after removing the rotation, whatever `aligned` says (the
+    /// errors behind [`Verification::rotation_removed`]).
+    pub fn rotation_removed_errors_mg(&self) -> Vec<Vector3<f64>> {
+        let r = if self.aligned {
+            Matrix3::identity()
+        } else {
+            self.rotation
+        };
+        self.positions
+            .iter()
+            .map(|p| (r * p.calculated - p.theoretical) / self.g_local * 1e3)
+            .collect()
+    }
 }
 
 /// The rotation R minimizing Σ_j |u_j − R·v_j|² (Wahba's problem, by SVD).
@@ -110,6 +132,12 @@ pub fn verify(
         * 3600.0;
     let error_mg = |a: &Vector3<f64>, k: &Vector3<f64>| (a - k) * 1e3;
     let unaligned = ErrorStats::of(calibrated.iter().zip(&known).map(|(a, k)| error_mg(a, k)));
+    let rotation_removed = ErrorStats::of(
+        calibrated
+            .iter()
+            .zip(&known)
+            .map(|(a, k)| error_mg(&(rotation * a), k)),
+    );
     let positions: Vec<VerifiedPosition> = calibrated
         .iter()
         .zip(&known)
@@ -127,9 +155,11 @@ pub fn verify(
         positions,
         stats,
         unaligned,
+        rotation_removed,
         rotation,
         rotation_arcsec,
         aligned: align,
+        g_local,
     })
 }
 

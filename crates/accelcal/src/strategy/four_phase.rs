@@ -60,6 +60,9 @@ pub struct FourPhaseConfig {
     pub target: f64,
     /// A round that improves σ by less than this (relative) ends the procedure.
     pub round_tol: f64,
+    /// A phase's swarm stops after this many iterations without improvement (default 10;
+    /// `u64::MAX` lets every phase run its G_max iterations, as the paper's Figure 5 does).
+    pub patience: u64,
 }
 
 impl Default for FourPhaseConfig {
@@ -71,6 +74,7 @@ impl Default for FourPhaseConfig {
             max_rounds: 5,
             target: 1e-8,
             round_tol: 1e-12,
+            patience: Termination::default().patience,
         }
     }
 }
@@ -104,6 +108,7 @@ impl FourPhaseConfig {
         Termination {
             g_max: self.g_max,
             target: self.target,
+            patience: self.patience,
             ..Termination::default()
         }
     }
