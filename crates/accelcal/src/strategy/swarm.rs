@@ -8,10 +8,19 @@ use super::joint::{JointConfig, joint};
 use super::monte_carlo::{Spread, count_reasons, repeat};
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model};
+use crate::gauge::to_gauge12;
 use crate::error::{Error, Result};
 use crate::positions::Positions;
 use crate::solve::lm::{PAPER15_WARNING, information_at};
 use crate::solve::{check_count, data_start, fit_quality};
+
+/// Canonical indices of the six misalignments.
+const MISALIGNMENTS: std::ops::Range<usize> = 6..12;
+
+/// What the 1σ of a four-phase swarm calibration are.
+pub const SWARM_STD_NOTE: &str = "1σ are the data's uncertainty from the gauge12 information at \
+    the mean (the spread over the runs is only the optimizer's, on the same data); the six \
+    misalignments carry the start's frame rotation and have none.";
 
 /// Which swarm scheme.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,8 +50,14 @@ impl SwarmMethod {
 }
 
 /// Calibrates `positions` with `method`, `runs` times with the streams of `seed`, and
-/// averages. The start is the data-derived guess of SPEC §5.4 (never a truth). The 1σ come
-/// from the Jacobian at the mean (as for LM); the spread over runs is the optimizer's own.
+/// averages. The start is the data-derived guess (never a truth). The 1σ are the data's
+/// uncertainty from the Jacobian at the mean, as for LM; the spread over runs is only the
+/// optimizer's own (the runs share the data) and is not reported as an uncertainty. For the
+/// four-phase scheme (paper15) the 1σ come from gauge12, where the information is regular: the
+/// paper15 JᵀJ is nearly singular along the three frame rotations, and its inverse would blow
+/// every coefficient's 1σ up. Scale factors, biases and quadratic terms are the same in both
+/// frames to second order in the small rotation; the six misalignments carry the start's
+/// rotation and get no 1σ.
 pub fn calibrate_swarm(
     positions: &Positions,
     method: SwarmMethod,
@@ -94,23 +109,33 @@ pub fn calibrate_swarm(
     let results: Vec<(Coefficients, u64, String)> = results.into_iter().collect::<Result<_>>()?;
     let estimates: Vec<Coefficients> = results.iter().map(|r| r.0).collect();
     let mean = Spread::of(&estimates).mean;
-    let info = information_at(&mean, &readings, model.free(), None)?;
     let (sigma, residual_rms_g) = fit_quality(&mean, &readings)?;
     let m = readings.len() as f64;
-    let s2 = sigma * sigma * (m - 1.0) / (m - model.dim() as f64);
-    let std = info.std(s2);
     let mut warnings = Vec::new();
-    if model == Model::Paper15 {
+    let std = if model == Model::Paper15 {
+        let gauged = to_gauge12(&mean).ok_or_else(|| {
+            Error::Computation("the mean calibration has no gauge12 form (singular K·E)".into())
+        })?;
+        let info = information_at(&gauged.coefficients, &readings, Model::Gauge12.free(), None)?;
+        let s2 = sigma * sigma * (m - 1.0) / (m - Model::Gauge12.dim() as f64);
+        let gauge_std = info.std(s2);
         warnings.push(PAPER15_WARNING.replace(
             "The fit is solved in gauge12 and expressed in the start's frame",
             "The swarm leaves that part near the start",
         ));
-    } else if info.is_rank_deficient() {
-        return Err(Error::RankDeficient {
-            names: info.unobservable_names(),
-            ratio: info.ratio,
-        });
-    }
+        warnings.push(SWARM_STD_NOTE.to_string());
+        std::array::from_fn(|k| if MISALIGNMENTS.contains(&k) { None } else { gauge_std[k] })
+    } else {
+        let info = information_at(&mean, &readings, model.free(), None)?;
+        let s2 = sigma * sigma * (m - 1.0) / (m - model.dim() as f64);
+        if info.is_rank_deficient() {
+            return Err(Error::RankDeficient {
+                names: info.unobservable_names(),
+                ratio: info.ratio,
+            });
+        }
+        info.std(s2)
+    };
     let calibration = Calibration::new(
         model,
         units,
