@@ -230,6 +230,96 @@ pub fn navigate_perfect(
     navigate_coefficients(&ideal, &ideal, false, g_local, config, bias_g)
 }
 
+/// What a calibration's own uncertainty costs in the static test: the calibration is taken as
+/// the sensor's truth, and each draw navigates with that truth perturbed by errors drawn from the
+/// calibration's 1σ (independent normal, the file holds no correlations).
+#[derive(Clone, Debug)]
+pub struct UncertaintyCost {
+    /// The test with the calibration's own coefficients (zero residual error), the reference.
+    pub reference: StaticTestResult,
+    /// Each draw's position error at the end (nmi), in draw order.
+    pub final_error_nmi: Vec<f64>,
+    /// Each draw's distance from the reference's error vector at the end (m): what the drawn
+    /// calibration error adds.
+    pub added_final_m: Vec<f64>,
+    /// Canonical indices of the coefficients perturbed (those with a 1σ).
+    pub perturbed: Vec<usize>,
+}
+
+/// The value below which `p` (0–1) of `values` lie (nearest rank; NaN when empty).
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    v[rank - 1]
+}
+
+/// Runs the reference and `draws` perturbed static tests of `config` for `calibration` (see
+/// [`UncertaintyCost`]). Draw d uses ChaCha8 seeded with `seed` on stream d, so a seed fixes
+/// the result on any thread count. Errors when the calibration has no 1σ at all, or as
+/// [`navigate_coefficients`].
+pub fn uncertainty_cost(
+    calibration: &Calibration,
+    config: &StaticTestConfig,
+    bias_g: Vector3<f64>,
+    draws: u64,
+    seed: u64,
+) -> anyhow::Result<UncertaintyCost> {
+    use rand::{Rng, SeedableRng};
+    use rayon::prelude::*;
+    let truth = calibration.coefficients;
+    let perturbed: Vec<usize> = (0..truth.0.len())
+        .filter(|&k| calibration.std[k].is_some_and(|s| s.is_finite() && s > 0.0))
+        .collect();
+    if perturbed.is_empty() {
+        return Err(Error::Data(
+            "the calibration file lists no 1σ for any coefficient, so its uncertainty cannot be \
+             propagated; give --truth paper or a calibration file with uncertainties"
+                .into(),
+        )
+        .into());
+    }
+    let g = calibration.g_local;
+    // The calibration is the truth and its own frame is the body frame: no gauge rotation.
+    let reference = navigate_coefficients(&truth, &truth, false, g, config, bias_g)?.result;
+    let runs: Vec<anyhow::Result<StaticTestResult>> = (0..draws)
+        .into_par_iter()
+        .map(|d| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(d);
+            let mut identified = truth;
+            for &k in &perturbed {
+                let z: f64 = rng.sample(rand_distr::StandardNormal);
+                identified.0[k] += z * calibration.std[k].unwrap_or(0.0);
+            }
+            Ok(navigate_coefficients(&truth, &identified, false, g, config, bias_g)?.result)
+        })
+        .collect();
+    let runs: Vec<StaticTestResult> = runs.into_iter().collect::<anyhow::Result<_>>()?;
+    let last = |r: &StaticTestResult| {
+        (
+            *r.north_error_m.last().unwrap_or(&f64::NAN),
+            *r.east_error_m.last().unwrap_or(&f64::NAN),
+        )
+    };
+    let (n0, e0) = last(&reference);
+    Ok(UncertaintyCost {
+        final_error_nmi: runs.iter().map(|r| r.final_error_nmi).collect(),
+        added_final_m: runs
+            .iter()
+            .map(|r| {
+                let (n, e) = last(r);
+                (n - n0).hypot(e - e0)
+            })
+            .collect(),
+        reference,
+        perturbed,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,6 +332,15 @@ mod tests {
             .unwrap()
             .true_specific_force()
             .raw()
+    }
+
+    #[test]
+    fn percentiles_by_nearest_rank() {
+        let v = [5.0, 1.0, 3.0, 2.0, 4.0];
+        assert_eq!(percentile(&v, 0.5), 3.0);
+        assert_eq!(percentile(&v, 0.95), 5.0);
+        assert_eq!(percentile(&v, 0.2), 1.0);
+        assert!(percentile(&[], 0.5).is_nan());
     }
 
     #[test]

@@ -19,12 +19,22 @@ fn num(v: &serde_json::Value, key: &str) -> f64 {
 
 /// Writes a calibration file with these coefficients and model, as `calibrate` would.
 fn write_calibration(path: &Path, model: Model, coefficients: Coefficients) {
+    write_calibration_with_std(path, model, coefficients, [None; 15]);
+}
+
+/// As [`write_calibration`], with these 1σ.
+fn write_calibration_with_std(
+    path: &Path,
+    model: Model,
+    coefficients: Coefficients,
+    std: [Option<f64>; 15],
+) {
     let cal = Calibration {
         model,
         g_local: 9.80655,
         output_unit: "pulse".into(),
         coefficients,
-        std: [None; 15],
+        std,
         fixed: model.fixed(),
         not_identifiable: Vec::new(),
         fit: FitSummary {
@@ -129,7 +139,7 @@ fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
     // rotated frame (≲ 1e-9 g, a Schuler amplitude of ~1 cm = 7e-6 nmi): the error of perfect
     // accelerometers with the same gyros and seed.
     let perfect = with(&["--json"]);
-    let v = with(&["--cal", "g.json", "--json"]);
+    let v = with(&["--cal", "g.json", "--truth", "paper", "--json"]);
     assert!((num(&v, "gauge_rotation_arcsec") - 146.521).abs() < 1e-3);
     let (c, p) = (num(&v, "final_error_nmi"), num(&perfect, "final_error_nmi"));
     assert!((c - p).abs() < 1e-5, "{c} vs {p}");
@@ -142,6 +152,8 @@ fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
     let v = with(&[
         "--cal",
         "g.json",
+        "--truth",
+        "paper",
         "--json",
         "--gyro-bias",
         "0,0,0",
@@ -160,7 +172,7 @@ fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
     let o = accelcal(
         d,
         &[
-            "navigate", "--cal", "g.json", "--hours", "0.1", "--rate", "10",
+            "navigate", "--cal", "g.json", "--truth", "paper", "--hours", "0.1", "--rate", "10",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -216,4 +228,76 @@ fn bad_options_exit_2_with_a_message() {
         assert!(err.contains(says), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn a_users_calibration_is_its_own_truth_and_its_uncertainty_is_propagated() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Ideal accelerometers whose only uncertainty is a 1e-5 g bias on x (north): each draw is
+    // a north bias error δ, whose Schuler error at half a period (42.2 min) is 2Rδ/g·g = 2Rδ.
+    let mut std = [None; 15];
+    std[3] = Some(1e-5);
+    write_calibration_with_std(
+        &d.join("u.json"),
+        Model::Gauge12,
+        Coefficients::ideal(1.0),
+        std,
+    );
+    let half_schuler_h = "0.7035";
+    let run = |seed: &str| {
+        let o = accelcal(
+            d,
+            &[
+                "navigate",
+                "--cal",
+                "u.json",
+                "--hours",
+                half_schuler_h,
+                "--rate",
+                "10",
+                "--gyro-bias",
+                "0,0,0",
+                "--gyro-arw",
+                "0",
+                "--draws",
+                "40",
+                "--seed",
+                seed,
+                "--json",
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("seed {seed}")),
+            "{}",
+            stderr(&o)
+        );
+        json(&o)
+    };
+    let v = run("4");
+    // The calibration itself is perfect here: no error.
+    assert!(num(&v, "reference_final_error_nmi") * 1852.0 < 0.01);
+    let added = &v["added_final_error_m"];
+    let values: Vec<f64> = added["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(values.len(), 40);
+    // |z| = added / (2R·1e-5): half-normal, median 0.674; over 40 draws the sample median has
+    // a standard error of about 0.11, and 4σ draws do not occur in 40.
+    let z: Vec<f64> = values
+        .iter()
+        .map(|m| m / (2.0 * sins::earth::SEMI_MAJOR_AXIS_M * 1e-5))
+        .collect();
+    let median = num(added, "median") / (2.0 * sins::earth::SEMI_MAJOR_AXIS_M * 1e-5);
+    assert!((0.4..1.0).contains(&median), "median |z| {median}");
+    assert!(z.iter().all(|&z| z < 4.0), "{z:?}");
+    assert!(num(added, "p95") >= num(added, "median"));
+    assert_eq!(v["perturbed"], serde_json::json!(["A0x"]));
+    // A seed fixes the draws; another seed draws others.
+    assert_eq!(run("4")["added_final_error_m"], v["added_final_error_m"]);
+    assert_ne!(run("5")["added_final_error_m"], v["added_final_error_m"]);
 }

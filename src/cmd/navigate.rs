@@ -28,12 +28,18 @@ pub enum Align {
 #[derive(clap::Args)]
 pub struct Args {
     /// The calibration to navigate with; without it the accelerometers are perfect (plus
-    /// --accel-bias).
+    /// --accel-bias). Without --truth the calibration is taken as the sensor's truth and its
+    /// own 1σ are propagated: --draws perturbed calibrations give the distribution of the
+    /// error they cost.
     #[arg(long)]
     cal: Option<PathBuf>,
-    /// The sensor's true coefficients: "paper" (Table 2) or a calibration file.
-    #[arg(long, default_value = "paper", requires = "cal")]
-    truth: String,
+    /// The sensor's true coefficients, to navigate a calibration against: "paper" (Table 2,
+    /// the paper's experiment) or a calibration file.
+    #[arg(long, requires = "cal")]
+    truth: Option<String>,
+    /// Perturbed calibrations drawn from the calibration's 1σ (without --truth).
+    #[arg(long, default_value_t = 20, conflicts_with = "truth")]
+    draws: u64,
     /// Navigation duration, hours.
     #[arg(long, default_value_t = 24.0, allow_hyphen_values = true)]
     hours: f64,
@@ -60,7 +66,7 @@ pub struct Args {
     /// Initial attitude: the true one, or coarse alignment from the first 60 s.
     #[arg(long, value_enum, default_value_t = Align::True)]
     align: Align,
-    /// Seed of the gyro angle random walk.
+    /// Seed of the gyro angle random walk and of the calibration draws.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Write the position error against time (CSV t_s,error_nmi, every second) to this file.
@@ -146,19 +152,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         return Err(accelcal::Error::Exists(out.clone()).into());
     }
     let bias_g = Vector3::from(a.accel_bias);
-    let (outcome, what) = match &a.cal {
-        None => (
+    let (outcome, what) = match (&a.cal, &a.truth) {
+        (None, _) => (
             navigate_perfect(DEFAULT_G_LOCAL, &config, bias_g)?,
             "perfect accelerometers".to_string(),
         ),
-        Some(path) => {
+        (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g),
+        (Some(path), Some(truth_name)) => {
             let cal = read_calibration(path)?;
-            let truth = load_truth(&a.truth)?;
+            let truth = load_truth(truth_name)?;
             (
                 navigate_calibration(&truth, &cal, &config, bias_g)?,
                 format!(
                     "truth {} calibrated with {} ({})",
-                    a.truth,
+                    truth_name,
                     path.display(),
                     cal.model
                 ),
@@ -192,6 +199,91 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     } else {
         print_text(&outcome);
+    }
+    Ok(())
+}
+
+/// `navigate --cal FILE` without --truth: what the calibration's own uncertainty costs.
+fn run_uncertainty(
+    a: &Args,
+    path: &std::path::Path,
+    config: &StaticTestConfig,
+    bias_g: Vector3<f64>,
+) -> anyhow::Result<()> {
+    if a.draws < 2 {
+        return usage("--draws must be at least 2 (the result is a distribution)");
+    }
+    let cal = read_calibration(path)?;
+    eprintln!(
+        "accelcal: static test with {} taken as the sensor's truth; {} calibrations drawn from its \
+         1σ (seed {}); {} h at {} Hz, {}° {}°, gyro bias {:?} °/h, ARW {} °/√h",
+        path.display(),
+        a.draws,
+        a.seed,
+        a.hours,
+        a.rate,
+        a.lat,
+        a.lon,
+        a.gyro_bias,
+        a.gyro_arw
+    );
+    let cost = crate::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
+    if let Some(out) = &a.out {
+        write_file(out, &series_csv(&cost.reference), a.force)?;
+        eprintln!(
+            "accelcal: error series of the calibration itself -> {}",
+            out.display()
+        );
+    }
+    let p = crate::navigation::percentile;
+    let names: Vec<&str> = cost
+        .perturbed
+        .iter()
+        .map(|&k| accelcal::coefficients::NAMES[k])
+        .collect();
+    if a.json {
+        let v = json!({
+            "mode": "calibration uncertainty",
+            "hours": cost.reference.hours,
+            "rate_hz": cost.reference.rate_hz,
+            "seed": a.seed,
+            "draws": a.draws,
+            "perturbed": names,
+            "reference_final_error_nmi": cost.reference.final_error_nmi,
+            "final_error_nmi": {
+                "median": p(&cost.final_error_nmi, 0.5),
+                "p95": p(&cost.final_error_nmi, 0.95),
+                "values": cost.final_error_nmi,
+            },
+            "added_final_error_m": {
+                "median": p(&cost.added_final_m, 0.5),
+                "p95": p(&cost.added_final_m, 0.95),
+                "values": cost.added_final_m,
+            },
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "The calibration is taken as the sensor's truth; {} calibrations drawn from its 1σ \
+             (independent normal: {}) navigate it.",
+            a.draws,
+            names.join(", ")
+        );
+        println!(
+            "with the calibration itself: error after {} h {:.4} nmi",
+            cost.reference.hours, cost.reference.final_error_nmi
+        );
+        println!(
+            "with the drawn calibrations: error after {} h median {:.4} nmi, 95th percentile {:.4} nmi",
+            cost.reference.hours,
+            p(&cost.final_error_nmi, 0.5),
+            p(&cost.final_error_nmi, 0.95)
+        );
+        println!(
+            "what the calibration error adds at the end: median {:.1} m, 95th percentile {:.1} m",
+            p(&cost.added_final_m, 0.5),
+            p(&cost.added_final_m, 0.95)
+        );
     }
     Ok(())
 }

@@ -8,8 +8,8 @@ use super::joint::{JointConfig, joint};
 use super::monte_carlo::{Spread, count_reasons, repeat};
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model};
-use crate::gauge::to_gauge12;
 use crate::error::{Error, Result};
+use crate::gauge::to_gauge12;
 use crate::positions::Positions;
 use crate::solve::lm::{PAPER15_WARNING, information_at};
 use crate::solve::{check_count, data_start, fit_quality};
@@ -124,7 +124,13 @@ pub fn calibrate_swarm(
             "The swarm leaves that part near the start",
         ));
         warnings.push(SWARM_STD_NOTE.to_string());
-        std::array::from_fn(|k| if MISALIGNMENTS.contains(&k) { None } else { gauge_std[k] })
+        std::array::from_fn(|k| {
+            if MISALIGNMENTS.contains(&k) {
+                None
+            } else {
+                gauge_std[k]
+            }
+        })
     } else {
         let info = information_at(&mean, &readings, model.free(), None)?;
         let s2 = sigma * sigma * (m - 1.0) / (m - model.dim() as f64);
