@@ -30,11 +30,16 @@ fn simulate_calibrate_apply_round_trip() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(d.join("a.csv")).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("ax,ay,az"));
+    // The calibrated columns first, then the positions file's others passed through.
+    assert!(lines.next().unwrap().starts_with("ax,ay,az,"));
     for line in lines {
+        // Every number is the shortest decimal that reads back to it.
+        for cell in line.split(',') {
+            assert_eq!(cell, cell.parse::<f64>().unwrap().to_string(), "{line}");
+        }
         let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
         let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        // A noise-free gauge12 calibration gives exactly local gravity (printed to 1e-9).
+        // A noise-free gauge12 calibration gives local gravity to rounding.
         assert!((norm - 9.80655).abs() < 1e-8, "{line}");
     }
 }

@@ -72,7 +72,10 @@ fn mpu9150_log_calibrates_plots_applies_and_exports() {
     let o = run(&["apply", s(&cal), s(&log), "--rate", "100", "--out", s(&out)]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let applied = std::fs::read_to_string(&out).unwrap();
-    assert!(applied.starts_with("t,ax,ay,az\n0,"));
+    // The gyroscope columns pass through with their values.
+    assert!(applied.starts_with("t,ax,ay,az,wx,wy,wz\n0,"));
+    let first = applied.lines().nth(1).unwrap();
+    assert!(first.ends_with(",0.03515,0.00213,0.04155"), "{first}");
     assert_eq!(applied.lines().count(), 15969 + 1);
 
     // export: imu_tk's 21 numbers, Kalibr's YAML.

@@ -1,8 +1,8 @@
 //! `accelcal apply`: calibrated specific force (m/s²) from raw readings.
 
 use crate::output::write_file;
-use accelcal::io::log::{LogFormat, read_log};
-use accelcal::io::{Format, read_calibration};
+use accelcal::io::log::{LogFormat, log_from_table};
+use accelcal::io::{Format, Table, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -23,7 +23,8 @@ pub struct Args {
     /// Sampling rate in Hz of a log without a time column (then t is written from it).
     #[arg(long)]
     rate: Option<f64>,
-    /// The CSV file to write: t (when INPUT has it), ax, ay, az in m/s².
+    /// The CSV file to write: INPUT's columns with ax, ay, az calibrated (m/s²) and every other
+    /// column (t, gyroscope, labels) passed through unchanged; t first when made from --rate.
     #[arg(long)]
     out: PathBuf,
     /// Replace OUT if it exists.
@@ -34,31 +35,33 @@ pub struct Args {
 /// Runs `accelcal apply`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cal = read_calibration(&a.calibration)?;
-    let log = read_log(
-        &a.input,
-        &LogFormat {
-            format: Some(a.format),
-            columns: a.columns.clone(),
-            rate: a.rate,
-        },
-    )?;
-    let t = log.t.as_ref();
+    let how = LogFormat {
+        format: Some(a.format),
+        columns: a.columns.clone(),
+        rate: a.rate,
+    };
+    let mut table = Table::read(&a.input, a.format)?;
+    let log = log_from_table(&mut table, &how)?;
     let inv = Inverse::new(&cal.coefficients)?;
-    let mut out = String::from(if t.is_some() {
-        "t,ax,ay,az\n"
-    } else {
-        "ax,ay,az\n"
-    });
+    let mut accel = [Vec::new(), Vec::new(), Vec::new()];
     for (j, n) in log.accel.iter().enumerate() {
-        let a_g = inv
+        let a_ms2 = inv
             .apply(n)
-            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", log.file, log.lines[j]))?;
-        let a_ms2 = a_g * cal.g_local;
-        if let Some(t) = &t {
-            let _ = write!(out, "{},", t[j]);
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", log.file, log.lines[j]))?
+            * cal.g_local;
+        for axis in 0..3 {
+            accel[axis].push(a_ms2[axis]);
         }
-        let _ = writeln!(out, "{:.9},{:.9},{:.9}", a_ms2.x, a_ms2.y, a_ms2.z);
     }
+    let [ax, ay, az] = accel;
+    let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
+    // A time column made from --rate goes first; a time column of the input passes through.
+    if !table.has("t")
+        && let Some(t) = &log.t
+    {
+        replaced.push(("t", t.clone()));
+    }
+    let out = calibrated_table(&table, &replaced)?;
     write_file(&a.out, &out, a.force)?;
     eprintln!(
         "accelcal: {} readings calibrated ({} model, g = {} m/s²) -> {}",
@@ -68,4 +71,55 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The input table as CSV with the columns of `replaced` holding the given values and every
+/// other named column passed through with its values (unnamed, `-`, columns are left out).
+/// Numbers are written as the shortest decimal that reads back to the same f64; other cells
+/// (labels) as read. A replaced column the input
+/// lacks (t from --rate) comes first.
+fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Result<String> {
+    enum Cells<'a> {
+        Values(&'a [f64]),
+        Text(Vec<&'a str>),
+        Numbers(Vec<f64>),
+    }
+    let mut columns: Vec<(&str, Cells)> = replaced
+        .iter()
+        .filter(|(name, _)| !table.has(name))
+        .map(|(name, v)| (*name, Cells::Values(v)))
+        .collect();
+    for name in table.columns.iter().filter(|c| !c.is_empty()) {
+        let cells = match replaced.iter().find(|(r, _)| r == name) {
+            Some((_, v)) => Cells::Values(v),
+            // A CSV keeps its cells' text (labels included); headerless text is numbers only.
+            None => match table.text(name) {
+                Ok(text) => Cells::Text(text),
+                Err(_) => Cells::Numbers(table.numeric(name)?),
+            },
+        };
+        columns.push((name, cells));
+    }
+    let mut out = String::new();
+    let header: Vec<&str> = columns.iter().map(|c| c.0).collect();
+    let _ = writeln!(out, "{}", header.join(","));
+    for row in 0..table.len() {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|(_, c)| match c {
+                Cells::Values(v) => v[row].to_string(),
+                Cells::Numbers(v) => v[row].to_string(),
+                // A number is rewritten in the shortest form that reads back to it.
+                Cells::Text(t) if t[row].parse::<f64>().is_ok_and(f64::is_finite) => t[row]
+                    .parse::<f64>()
+                    .map_or(String::new(), |v| v.to_string()),
+                Cells::Text(t) if t[row].contains([',', '"']) => {
+                    format!("\"{}\"", t[row].replace('"', "\"\""))
+                }
+                Cells::Text(t) => t[row].to_string(),
+            })
+            .collect();
+        let _ = writeln!(out, "{}", cells.join(","));
+    }
+    Ok(out)
 }
