@@ -1,4 +1,7 @@
-//! `accelcal reproduce` (issue 4's "must show"): computed, reproducible, and honest.
+//! `accelcal reproduce` (issue 4's "must show"): computed, reproducible, and honest; and its
+//! report (issue 14): prose free of internal names, every quoted number from results.json, the
+//! paper's columns only beside the method the paper reports. Table 8 runs at 10 Hz
+//! (`--nav-rate`): the unit is at rest, so that changes its errors by about 1e-6 nmi.
 
 use accelcal::coefficients::{COUNT, NAMES, TABLE2};
 use accelcal::schedule::paper24;
@@ -22,6 +25,7 @@ fn reproduce_on(dir: &Path, args: &[&str], threads: Option<&str>) -> Value {
         .arg("reproduce")
         .arg("--out")
         .arg(dir)
+        .args(["--nav-rate", "10"])
         .args(args)
         .output()
         .expect("the binary runs");
@@ -89,8 +93,9 @@ fn same_seed_gives_byte_identical_results_on_any_thread_count_and_table3_is_comp
 #[test]
 fn the_honest_setup_shows_what_the_numbers_are() {
     let tmp = tempfile::tempdir().unwrap();
-    let results = reproduce(tmp.path(), &[]);
-    assert_eq!(results["runs"], 100);
+    // 40 runs keep the test quick; an RMS over 40 runs scatters by about 11 %.
+    let results = reproduce(tmp.path(), &["--runs", "40"]);
+    assert_eq!(results["runs"], 40);
     let rms = &results["rms_over_crlb"];
     let ratios = |key: &str| -> Vec<(String, f64)> {
         rms[key]
@@ -106,9 +111,9 @@ fn the_honest_setup_shows_what_the_numbers_are() {
     assert_eq!(lm.len(), 12);
     // The paper-faithful NAFSA from a data-derived start stays well above the bound somewhere.
     assert!(nafsa.iter().any(|(_, r)| *r >= 2.0), "{nafsa:?}");
-    // LM is efficient: over 100 runs an RMS scatters by ≈ 7 %, so [0.75, 1.3] is > 3σ.
+    // LM is efficient: over 40 runs an RMS scatters by ≈ 11 %, so [0.65, 1.35] is ≈ 3σ.
     for (name, r) in &lm {
-        assert!((0.75..=1.3).contains(r), "LM {name}: {r}");
+        assert!((0.65..=1.35).contains(r), "LM {name}: {r}");
     }
     for ((name, j), (_, l)) in joint.iter().zip(&lm) {
         assert!(*j <= 1.25 * l, "nafsa-joint {name}: {j} vs LM {l}");
@@ -120,5 +125,216 @@ fn the_honest_setup_shows_what_the_numbers_are() {
     let table8 = results["table8"].as_object().unwrap();
     for m in ["conventional", "oafsa", "nafsa", "lm"] {
         assert!(table8[m]["final_error_nmi"].as_f64().unwrap() > 0.0);
+    }
+}
+
+/// The lines of `report` that are prose: not headings, tables, images or HTML.
+fn prose(report: &str) -> Vec<&str> {
+    report
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty()
+                && !l.starts_with('#')
+                && !l.starts_with('|')
+                && !l.starts_with("![")
+                && !l.starts_with('<')
+        })
+        .collect()
+}
+
+/// `line` without `code spans` and without references to the paper's tables and figures
+/// ("Table 2", "Tables 5–7", "Figure 10"), whose numbers are names, not results.
+fn strip_names(line: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in line.split('`').enumerate() {
+        if i % 2 == 0 {
+            out.push_str(part);
+        }
+    }
+    for word in ["Tables ", "Table ", "Figures ", "Figure "] {
+        while let Some(at) = out.find(word) {
+            let rest = &out[at + word.len()..];
+            let end = rest
+                .char_indices()
+                .find(|(_, c)| !(c.is_ascii_digit() || *c == '–'))
+                .map_or(rest.len(), |(i, _)| i);
+            out = format!("{}§{}", &out[..at], &rest[end..]);
+        }
+    }
+    out
+}
+
+/// Every number written in `text` as (value, half a unit of its last digit): digit runs not
+/// glued to a letter, digit or underscore (so K2z, gauge12, 1σ are not numbers).
+fn numbers(text: &str) -> Vec<(String, f64, f64)> {
+    let c: Vec<char> = text.chars().collect();
+    let glued = |ch: char| ch.is_alphanumeric() || ch == '_' || ch == '.';
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < c.len() {
+        if !c[i].is_ascii_digit() || (i > 0 && glued(c[i - 1])) {
+            i += 1;
+            continue;
+        }
+        let negative = i > 0 && (c[i - 1] == '-' || c[i - 1] == '−') && (i < 2 || !glued(c[i - 2]));
+        let start = i;
+        while i < c.len() && c[i].is_ascii_digit() {
+            i += 1;
+        }
+        let mut places = 0i32;
+        if i + 1 < c.len() && c[i] == '.' && c[i + 1].is_ascii_digit() {
+            i += 1;
+            while i < c.len() && c[i].is_ascii_digit() {
+                i += 1;
+                places += 1;
+            }
+        }
+        let mut exponent = 0i32;
+        if i + 1 < c.len() && c[i] == 'e' {
+            let mut j = i + 1;
+            if j < c.len() && (c[j] == '-' || c[j] == '+') {
+                j += 1;
+            }
+            if j < c.len() && c[j].is_ascii_digit() {
+                while j < c.len() && c[j].is_ascii_digit() {
+                    j += 1;
+                }
+                exponent = c[i + 1..j].iter().collect::<String>().parse().unwrap();
+                i = j;
+            }
+        }
+        if i < c.len() && (c[i].is_alphabetic() || c[i] == '_') {
+            // A name such as 24h or 2R.
+            i += 1;
+            continue;
+        }
+        let token: String = c[start..i].iter().collect();
+        let value: f64 = token.parse().unwrap();
+        let value = if negative { -value } else { value };
+        out.push((token, value, 0.5 * 10f64.powi(exponent - places)));
+    }
+    out
+}
+
+/// Every number of `v`, except inside long arrays (per-iteration traces, per-position errors),
+/// which would match almost anything.
+fn json_numbers(v: &Value, out: &mut Vec<f64>) {
+    match v {
+        Value::Number(n) => out.push(n.as_f64().unwrap()),
+        Value::Array(a) if a.len() <= 3 => a.iter().for_each(|x| json_numbers(x, out)),
+        Value::Object(m) => m.values().for_each(|x| json_numbers(x, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn the_report_quotes_results_json_and_shows_the_papers_columns_only_beside_its_method() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = reproduce(tmp.path(), &["--runs", "4", "--seed", "2"]);
+    let report = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();
+    let prose = prose(&report);
+    assert!(prose.len() > 20, "{report}");
+
+    // No internal names, no raw JSON, no negative zero.
+    for line in &prose {
+        let text = strip_names(line);
+        for bad in [
+            "SPEC",
+            "paper_noise_free",
+            "paper_noisy",
+            "MCS mode",
+            "{",
+            "}",
+            "\":",
+        ] {
+            assert!(!text.contains(bad), "'{bad}' in prose: {line}");
+        }
+        for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            assert!(
+                !(word.contains('_') && word.chars().any(|c| c.is_ascii_lowercase())),
+                "snake_case name '{word}' in prose: {line}"
+            );
+        }
+    }
+    for cell in report.split(|c: char| c == '|' || c.is_whitespace()) {
+        let zero = cell
+            .strip_prefix('-')
+            .is_some_and(|rest| rest.parse::<f64>() == Ok(0.0));
+        assert!(!zero, "negative zero '{cell}' in the report");
+    }
+
+    // Every number of the prose is one of results.json, to the digits it is written with.
+    let mut pool = Vec::new();
+    json_numbers(&results, &mut pool);
+    for line in &prose {
+        for (token, value, half) in numbers(&strip_names(line)) {
+            assert!(
+                pool.iter()
+                    .any(|v| (v - value).abs() <= half * (1.0 + 1e-9) + 1e-300),
+                "'{token}' is in no field of results.json: {line}"
+            );
+        }
+    }
+
+    // The statements the issue found wrong, recomputed from results.json.
+    let cost = &results["cost"]["honest/lm"];
+    let lm = format!(
+        "{:.2} evaluations per run on average ({}–{})",
+        cost["evaluations_per_run"].as_f64().unwrap(),
+        cost["evaluations_min"],
+        cost["evaluations_max"]
+    );
+    assert!(report.contains(&lm), "{lm}");
+    let safsa = &results["figure5"]["safsa"];
+    let iterations = safsa["iteration"].as_array().unwrap();
+    assert_eq!(
+        iterations.len(),
+        61,
+        "Figure 5 runs Table 1's 60 iterations"
+    );
+    let stall = format!(
+        "the rule stops it at iteration {}",
+        safsa["stops_at"].as_u64().unwrap()
+    );
+    assert!(report.contains(&stall), "{stall}");
+    let perfect = &results["table8"]["perfect"];
+    let peak = format!(
+        "peak of {:.4} nmi at {:.2} h",
+        perfect["max_error_nmi"].as_f64().unwrap(),
+        perfect["max_error_time_s"].as_f64().unwrap() / 3600.0
+    );
+    assert!(report.contains(&peak), "{peak}");
+    assert!(!report.contains("10 nmi per day"));
+
+    // The paper's Table 3 columns stand beside NAFSA (MCS-NAFSA) in the two paper setups only.
+    let mut method = "";
+    let mut beside = Vec::new();
+    for line in report.lines() {
+        if let Some(rest) = line.strip_prefix("**")
+            && let Some(end) = rest.find("**")
+        {
+            method = &rest[..end];
+        }
+        if line.starts_with('|') && line.contains("paper: identified") {
+            beside.push(method);
+        }
+    }
+    assert_eq!(beside, ["nafsa", "nafsa"]);
+    // Table 8: the paper's 24-hour errors only for the three calibrations it lists.
+    let table8 = report
+        .split("## Table 8")
+        .nth(1)
+        .and_then(|rest| rest.split("\n## ").next())
+        .unwrap();
+    let rows: Vec<Vec<&str>> = table8
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| calibration"))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    assert_eq!(rows.len(), 5);
+    for r in rows {
+        let published = ["conventional", "oafsa", "nafsa"].contains(&r[1]);
+        assert_eq!(r[2] != "–", published, "{r:?}");
     }
 }

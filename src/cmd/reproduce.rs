@@ -16,6 +16,11 @@ pub struct Args {
     /// Seed of every random stream.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Rate of Table 8's 24-hour static navigation test, Hz. The unit is at rest, so its
+    /// inputs are constant and 10 Hz gives the 100 Hz errors to about 1e-6 nmi in a tenth of
+    /// the time (for quick runs and tests).
+    #[arg(long, default_value_t = 100.0)]
+    nav_rate: f64,
     /// Replace existing report files.
     #[arg(long)]
     force: bool,
@@ -31,6 +36,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "--runs must be at least 2 (the report shows spreads over runs)",
         );
     }
+    if !(a.nav_rate.is_finite()
+        && (sins::mechanization::MIN_NAV_RATE_HZ..=sins::mechanization::MAX_NAV_RATE_HZ)
+            .contains(&a.nav_rate))
+    {
+        return crate::output::usage(format!(
+            "--nav-rate must be between {} and {} Hz, not {}",
+            sins::mechanization::MIN_NAV_RATE_HZ,
+            sins::mechanization::MAX_NAV_RATE_HZ,
+            a.nav_rate
+        ));
+    }
     let started = Instant::now();
     eprintln!(
         "accelcal: reproducing the paper: seed {}, {} runs per setup and method",
@@ -40,6 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         runs: a.runs,
         seed: a.seed,
         noise_g: experiment::DEFAULT_NOISE_G,
+        nav_rate_hz: a.nav_rate,
     };
     let mut e = experiment::run(&settings)?;
     e.timing

@@ -29,6 +29,8 @@ pub struct Settings {
     pub seed: u64,
     /// White noise per axis on each position mean (g).
     pub noise_g: f64,
+    /// Rate of Table 8's static navigation test (Hz; the paper's 100 by default).
+    pub nav_rate_hz: f64,
 }
 
 /// How a set of estimates is compared with the truth.
@@ -197,8 +199,16 @@ pub struct Navigated {
 pub struct NavigationTheory {
     /// Duration of the test (h).
     pub hours: f64,
+    /// Rate of the test (Hz).
+    pub rate_hz: f64,
     /// Latitude (°N).
     pub latitude_deg: f64,
+    /// Longitude (°E).
+    pub longitude_deg: f64,
+    /// Gyro bias on the body x, y, z axes (°/h).
+    pub gyro_bias_body_deg_h: [f64; 3],
+    /// Gyro angle random walk (°/√h).
+    pub gyro_arw_deg_sqrt_h: f64,
     /// Heading of the body x axis (° from north; the unit is level).
     pub heading_deg: f64,
     /// Gyro bias along north, east, down (°/h) for this heading.
@@ -493,6 +503,7 @@ pub fn run(settings: &Settings) -> anyhow::Result<Experiment> {
     let started = Instant::now();
     let nav_config = sins::StaticTestConfig {
         seed: settings.seed,
+        rate_hz: settings.nav_rate_hz,
         ..sins::StaticTestConfig::default()
     };
     let bar = progress(
@@ -551,7 +562,12 @@ fn navigation_theory(config: &sins::StaticTestConfig) -> NavigationTheory {
     let g = sins::earth::normal_gravity(lat, config.position.height_m());
     NavigationTheory {
         hours: config.hours,
+        rate_hz: config.rate_hz,
         latitude_deg: lat.to_degrees(),
+        longitude_deg: config.position.longitude_rad().to_degrees(),
+        gyro_bias_body_deg_h: [bias_body.x, bias_body.y, bias_body.z],
+        gyro_arw_deg_sqrt_h: config.gyro.arw_rad_sqrt_s
+            / sins::static_test::RAD_SQRT_S_PER_DEG_SQRT_H,
         heading_deg: if heading_deg.abs() < 1e-12 {
             0.0
         } else {

@@ -137,7 +137,7 @@ fn rms_section(out: &mut String, e: &Experiment, r: &Value) {
     out.push_str("\n## RMS error against the Cramér–Rao bound (data-derived start, gauge12)\n");
     let _ = writeln!(
         out,
-        "\nnafsa-joint settings: {} fish, Visual₀ = {} whitened units (the CRLB at σ_ref = {} g), \
+        "\nnafsa-joint settings: {} fish, Visual₀ = {} whitened units (the CRLB at a reference noise of {} g), \
          CF from {} to {}, {} iterations, try number {}.",
         num(r, "/nafsa_joint_settings/fish"),
         num(r, "/nafsa_joint_settings/visual"),
@@ -379,7 +379,7 @@ fn identifiability(out: &mut String, r: &Value) {
         out,
         "* The gravity-norm cost sees only |Â|, so rotating the calibrated frame changes \
          nothing: three combinations of the six misalignments are unobservable (about x: Eyx \
-         with −Ezx; about y: Exy with −Ezy; about z: Exz with −Eyz). With all 15 free the \
+         with −Ezx; about y: Exy with −Ezy; about z: Exz with −Eyz). With all fifteen coefficients free the \
          scaled Jacobian's singular-value ratio is {}: only the tiny quadratic terms break the \
          symmetry, and the CRLB of the misalignments in paper15 is {}–{} rad, against values \
          of about 1e-4 rad.",
@@ -433,14 +433,24 @@ fn navigation_section(out: &mut String, e: &Experiment, r: &Value) {
     let th = |k: &str| num(r, &format!("/navigation_theory/{k}"));
     let _ = writeln!(
         out,
-        "Settings: {}; the unit is level with heading {}° (body x north, y east, z down), so the \
-         gyro biases are {} °/h north, {} °/h east and {} °/h down. The true accelerometer is \
-         Table 2's model; the navigator applies each calibration's inverse.\n",
-        e.navigation_settings,
+        "Settings: {} h at {} Hz, at {:.2}° N {:.2}° E, level with heading {}° (body x north, y \
+         east, z down); gyro bias {}, {} and {} °/h on the body x, y and z axes, that is {} °/h north, {} °/h east \
+         and {} °/h down, and angle random walk {} °/√h (seed {}); navigation starts from the \
+         true attitude. The true accelerometer is Table 2's model; the navigator applies each \
+         calibration's inverse.\n",
+        th("hours"),
+        th("rate_hz"),
+        th("latitude_deg"),
+        th("longitude_deg"),
         fixed(th("heading_deg"), 1),
+        fixed(th("gyro_bias_body_deg_h/0"), 4),
+        fixed(th("gyro_bias_body_deg_h/1"), 4),
+        fixed(th("gyro_bias_body_deg_h/2"), 4),
         fixed(th("gyro_bias_ned_deg_h/0"), 4),
         fixed(th("gyro_bias_ned_deg_h/1"), 4),
         fixed(th("gyro_bias_ned_deg_h/2"), 4),
+        fixed(th("gyro_arw_deg_sqrt_h"), 4),
+        num(r, "/seed"),
     );
     out.push_str("| calibration | paper: 24-h error (nmi) | ours: 24-h error (nmi) | ours: max (nmi) | at (h) | ours, gauge12 frame not rotated back by Q (nmi) |\n|---|---|---|---|---|---|\n");
     for n in &e.navigated {

@@ -204,6 +204,10 @@ pub fn results_json(e: &Experiment) -> Value {
             "schuler_period_min": t.schuler_period_min,
             "earth_rate_period_h": t.earth_period_h,
             "hours": t.hours,
+            "rate_hz": t.rate_hz,
+            "longitude_deg": t.longitude_deg,
+            "gyro_bias_body_deg_h": t.gyro_bias_body_deg_h,
+            "gyro_arw_deg_sqrt_h": t.gyro_arw_deg_sqrt_h,
         },
         "honest_nafsa_below_bound": {
             "std_over_crlb": keyed(&ratio_to_crlb(&nafsa_spread.std), &g12),
