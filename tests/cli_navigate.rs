@@ -246,27 +246,11 @@ fn a_users_calibration_is_its_own_truth_and_its_uncertainty_is_propagated() {
     );
     let half_schuler_h = "0.7035";
     let run = |seed: &str| {
-        let o = accelcal(
-            d,
-            &[
-                "navigate",
-                "--cal",
-                "u.json",
-                "--hours",
-                half_schuler_h,
-                "--rate",
-                "10",
-                "--gyro-bias",
-                "0,0,0",
-                "--gyro-arw",
-                "0",
-                "--draws",
-                "40",
-                "--seed",
-                seed,
-                "--json",
-            ],
-        );
+        // Perfect gyros, so that only the drawn bias moves the position.
+        let mut args = vec!["navigate", "--cal", "u.json", "--hours", half_schuler_h];
+        args.extend(["--rate", "10", "--draws", "40", "--seed", seed, "--json"]);
+        args.extend(["--gyro-bias", "0,0,0", "--gyro-arw", "0"]);
+        let o = accelcal(d, &args);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
             stderr(&o).contains(&format!("seed {seed}")),

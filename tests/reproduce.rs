@@ -1,7 +1,7 @@
 //! `accelcal reproduce` (issue 4's "must show"): computed, reproducible, and honest; and its
 //! report (issue 14): prose free of internal names, every quoted number from results.json, the
 //! paper's columns only beside the method the paper reports. Table 8 runs at 10 Hz
-//! (`--nav-rate`): the unit is at rest, so that changes its errors by about 1e-6 nmi.
+//! (`--nav-rate`) to keep the tests quick; nothing here depends on its absolute errors.
 
 use accelcal::coefficients::{COUNT, NAMES, TABLE2};
 use accelcal::schedule::paper24;

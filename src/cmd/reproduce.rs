@@ -16,9 +16,10 @@ pub struct Args {
     /// Seed of every random stream.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Rate of Table 8's 24-hour static navigation test, Hz. The unit is at rest, so its
-    /// inputs are constant and 10 Hz gives the 100 Hz errors to about 1e-6 nmi in a tenth of
-    /// the time (for quick runs and tests).
+    /// Rate of Table 8's 24-hour static navigation test, Hz (the paper's 100 by default). At
+    /// rest the inputs are constant and 10 Hz integrates them as well in a tenth of the time,
+    /// but it draws another angle-random-walk realization, so the absolute errors change (for
+    /// quick runs and tests; the differences between calibrations stay).
     #[arg(long, default_value_t = 100.0)]
     nav_rate: f64,
     /// Replace existing report files.

@@ -272,7 +272,7 @@ fn verification_section(out: &mut String, e: &Experiment, r: &Value) {
         out,
         "\nLM's frame is gauge12's, {:.1}″ from the turntable's: as calibrated its x error has a \
          spread of {} mg, after removing that rotation {} mg, like the other methods. The \
-         paper's Table 6 lists errors of about ±0.002 mg for its NAFSA estimate, but applying \
+         paper's Table 6 lists errors of a few thousandths of a milligram for its NAFSA estimate, but applying \
          its own Table 3 estimate to noise-free outputs of its own Table 2 truth gives the \
          \"paper's pair\" row, several times larger, so Table 6 cannot have come from the Table \
          3 coefficients alone. On noisy data the noise sets a floor of {} mg per axis, far above \

@@ -168,6 +168,44 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_rotated_frame_is_shown_with_and_without_its_rotation_whatever_align_says() {
+        use crate::coefficients::TABLE2;
+        use crate::simulate::{noise_rng, simulate_positions};
+        // Table 2's own gauge12 form calibrates its noise-free data perfectly but for the
+        // 146.5″ rotation of gauge12's frame: large errors as calibrated, none once removed.
+        let data = simulate_positions(
+            &TABLE2,
+            &crate::schedule::paper24(),
+            0.0,
+            &mut noise_rng(1, 0),
+        );
+        let gauged = crate::gauge::to_gauge12(&TABLE2).unwrap().coefficients;
+        for align in [false, true] {
+            let v = verify(&gauged, &data, 9.8, align).unwrap();
+            assert!(
+                (v.rotation_arcsec - 146.5).abs() < 0.5,
+                "{}",
+                v.rotation_arcsec
+            );
+            assert!(v.unaligned.std_mg.amax() > 0.1, "{:?}", v.unaligned);
+            // K2 in the rotated frame leaves ≲ 1e-9 g = 1e-6 mg.
+            assert!(
+                v.rotation_removed.std_mg.amax() < 1e-5,
+                "{:?}",
+                v.rotation_removed
+            );
+            let removed = v.rotation_removed_errors_mg();
+            assert!(removed.iter().all(|e| e.amax() < 1e-5), "{removed:?}");
+            let shown = if align {
+                &v.rotation_removed
+            } else {
+                &v.unaligned
+            };
+            assert_eq!(&v.stats, shown);
+        }
+    }
+
+    #[test]
     fn wahba_recovers_a_known_rotation() {
         let r = Rotation3::from_euler_angles(1e-3, -2e-3, 0.5e-3).into_inner();
         let v: Vec<_> = crate::schedule::paper24();
