@@ -178,8 +178,9 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// decimals with a fixed number of places for ordinary magnitudes, otherwise mantissas of one
 /// common power of ten; zero is "0". With `integer`, only whole numbers are labelled.
 pub fn axis_labels(lo: f64, hi: f64, integer: bool) -> impl Fn(&f64) -> String {
-    // plotters puts about ten ticks on an axis; the places follow their step.
-    let raw = ((hi - lo) / 10.0).abs().max(f64::MIN_POSITIVE);
+    // plotters puts ten to twenty ticks on an axis; the places follow the finest step it
+    // may choose, so that no two ticks read the same.
+    let raw = ((hi - lo) / 20.0).abs().max(f64::MIN_POSITIVE);
     // The tick step plotters picks: 1, 2 or 5 times a power of ten, at least `raw`.
     let decade = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -423,6 +424,28 @@ fn draw_legend(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> anyhow::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_notation_per_axis_and_distinct_ticks() {
+        // The mixed "0.015, 1.00e-2, 5.00e-3" of the old labels: now one notation.
+        let f = axis_labels(-0.031, 0.018, false);
+        let ticks: Vec<String> = [-0.03, -0.025, -0.005, 0.0, 0.005, 0.01, 0.015]
+            .iter()
+            .map(|v| f(v))
+            .collect();
+        assert_eq!(
+            ticks,
+            ["-0.030", "-0.025", "-0.005", "0", "0.005", "0.010", "0.015"]
+        );
+        // Small magnitudes: mantissas of one power of ten.
+        let f = axis_labels(3.8e-4, 4.25e-4, false);
+        assert_eq!(f(&4.0e-4), "4.00e-4");
+        assert_eq!(f(&4.05e-4), "4.05e-4");
+        // Counts: whole numbers only.
+        let f = axis_labels(0.0, 60.0, true);
+        assert_eq!(f(&10.0), "10");
+        assert_eq!(f(&2.5), "");
+    }
 
     #[test]
     fn renders_text_and_every_series() {
