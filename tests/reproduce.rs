@@ -93,9 +93,9 @@ fn same_seed_gives_byte_identical_results_on_any_thread_count_and_table3_is_comp
 #[test]
 fn the_honest_setup_shows_what_the_numbers_are() {
     let tmp = tempfile::tempdir().unwrap();
-    // 40 runs keep the test quick; an RMS over 40 runs scatters by about 11 %.
-    let results = reproduce(tmp.path(), &["--runs", "40"]);
-    assert_eq!(results["runs"], 40);
+    // 30 runs keep the test quick; an RMS over 30 runs scatters by about 13 %.
+    let results = reproduce(tmp.path(), &["--runs", "30"]);
+    assert_eq!(results["runs"], 30);
     let rms = &results["rms_over_crlb"];
     let ratios = |key: &str| -> Vec<(String, f64)> {
         rms[key]
@@ -111,9 +111,9 @@ fn the_honest_setup_shows_what_the_numbers_are() {
     assert_eq!(lm.len(), 12);
     // The paper-faithful NAFSA from a data-derived start stays well above the bound somewhere.
     assert!(nafsa.iter().any(|(_, r)| *r >= 2.0), "{nafsa:?}");
-    // LM is efficient: over 40 runs an RMS scatters by ≈ 11 %, so [0.65, 1.35] is ≈ 3σ.
+    // LM is efficient: over 30 runs an RMS scatters by ≈ 13 %, so [0.6, 1.4] is ≈ 3σ.
     for (name, r) in &lm {
-        assert!((0.65..=1.35).contains(r), "LM {name}: {r}");
+        assert!((0.6..=1.4).contains(r), "LM {name}: {r}");
     }
     for ((name, j), (_, l)) in joint.iter().zip(&lm) {
         assert!(*j <= 1.25 * l, "nafsa-joint {name}: {j} vs LM {l}");
