@@ -431,7 +431,7 @@ mod tests {
         let f = axis_labels(-0.031, 0.018, false);
         let ticks: Vec<String> = [-0.03, -0.025, -0.005, 0.0, 0.005, 0.01, 0.015]
             .iter()
-            .map(|v| f(v))
+            .map(&f)
             .collect();
         assert_eq!(
             ticks,

@@ -146,9 +146,10 @@ impl Trace {
     pub fn levels_off_at(&self) -> u64 {
         self.rows
             .windows(2)
+            .rev()
             .filter(|w| w[1].0 <= self.stops_at && w[1].1 < w[0].1)
             .map(|w| w[1].0)
-            .last()
+            .next()
             .unwrap_or(0)
     }
 
