@@ -12,6 +12,7 @@ pub mod gauge;
 pub mod io;
 pub mod live;
 pub mod model;
+pub mod noise;
 pub mod positions;
 pub mod residual;
 pub mod schedule;
