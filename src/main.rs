@@ -37,6 +37,8 @@ enum Command {
     Verify(cmd::verify::Args),
     /// Static navigation test (24 h) with perfect or calibrated accelerometers.
     Navigate(cmd::navigate::Args),
+    /// Allan deviation of a static log and its noise parameters (Kalibr imu.yaml).
+    Noise(cmd::noise::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Record(a) => cmd::record::run(a),
         Command::Verify(a) => cmd::verify::run(a),
         Command::Navigate(a) => cmd::navigate::run(a),
+        Command::Noise(a) => cmd::noise::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

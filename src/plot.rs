@@ -8,7 +8,7 @@ use std::sync::Once;
 static FONTS: Once = Once::new();
 
 /// Registers DejaVu Sans as plotters' "sans-serif" (once per process).
-fn register_fonts() {
+pub(crate) fn register_fonts() {
     FONTS.call_once(|| {
         // The bytes are a valid TrueType font shipped by the dejavu crate.
         let _ = plotters::style::register_font(

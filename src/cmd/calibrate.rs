@@ -180,9 +180,9 @@ pub(crate) fn print_summary(cal: &accelcal::Calibration) {
 // ---------------------------------------------------------------------------------------
 // Raw logs (issue 7): detect the static intervals, then LM weighted by their standard errors.
 
-/// Options of `accelcal calibrate` for raw logs.
+/// How to read a raw log: shared by every command that reads one.
 #[derive(clap::Args, Clone, Debug, Default)]
-pub struct LogOptions {
+pub struct LogReadOptions {
     /// Layout of a log: csv (with a header) or text (whitespace, no header).
     #[arg(long)]
     pub(crate) format: Option<accelcal::io::Format>,
@@ -192,6 +192,25 @@ pub struct LogOptions {
     /// Sampling rate in Hz, for a log without a time column.
     #[arg(long)]
     pub(crate) rate: Option<f64>,
+}
+
+impl LogReadOptions {
+    /// The reading options of the library.
+    pub fn log_format(&self) -> accelcal::io::log::LogFormat {
+        accelcal::io::log::LogFormat {
+            format: self.format,
+            columns: self.columns.clone(),
+            rate: self.rate,
+        }
+    }
+}
+
+/// Options of `accelcal calibrate` for raw logs.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LogOptions {
+    /// How to read the log.
+    #[command(flatten)]
+    pub(crate) read: LogReadOptions,
     /// Length in seconds of the initial rest whose noise is the detector's reference
     /// (default: the 25th percentile of the whole log).
     #[arg(long = "init-static")]
@@ -212,19 +231,15 @@ pub struct LogOptions {
 impl LogOptions {
     /// The reading options of the library.
     pub fn log_format(&self) -> accelcal::io::log::LogFormat {
-        accelcal::io::log::LogFormat {
-            format: self.format,
-            columns: self.columns.clone(),
-            rate: self.rate,
-        }
+        self.read.log_format()
     }
 
     /// True when `input` is to be read as a raw log: any log option is given, or the file has
     /// no header, or its header has a time column `t`.
     fn is_log(&self, input: &std::path::Path) -> anyhow::Result<bool> {
-        if self.format.is_some()
-            || !self.columns.is_empty()
-            || self.rate.is_some()
+        if self.read.format.is_some()
+            || !self.read.columns.is_empty()
+            || self.read.rate.is_some()
             || self.init_static.is_some()
             || self.plot.is_some()
             || self.verbose

@@ -4,6 +4,8 @@ pub mod apply;
 pub mod calibrate;
 pub mod export;
 pub mod navigate;
+pub mod noise;
+pub mod noise_plot;
 pub mod plot_intervals;
 pub mod record;
 pub mod reproduce;

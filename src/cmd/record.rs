@@ -235,14 +235,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "--init-static must be a positive number of seconds, not {init_s}"
         ));
     }
-    if let Some(rate) = a.stream.rate
+    if let Some(rate) = a.stream.read.rate
         && !(rate > 0.0 && rate.is_finite())
     {
         return usage(format!(
             "--rate must be a positive number of Hz, not {rate}"
         ));
     }
-    if a.stream.sections.is_some() || a.stream.format.is_some() {
+    if a.stream.sections.is_some() || a.stream.read.format.is_some() {
         return usage(
             "record reads a live stream line by line (CSV, whitespace or Raw: lines, found \
              from the first line): --sections and --format are for files",
@@ -309,10 +309,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ..GuideOptions::default()
     });
     let session = Session {
-        parser: LineParser::new(&a.stream.columns),
+        parser: LineParser::new(&a.stream.read.columns),
         guide,
         log,
-        rate: a.stream.rate,
+        rate: a.stream.read.rate,
         samples: 0,
         bad: 0,
         line_no: 0,

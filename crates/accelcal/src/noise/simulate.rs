@@ -160,3 +160,56 @@ mod tests {
         assert!((got / expect - 1.0).abs() < 1e-4, "{got} vs {expect}");
     }
 }
+
+/// The noise of a MEMS accelerometer axis of the benchmark log (m/s²): 200 µg/√Hz white,
+/// 40 µg bias instability, 3e-5 m/s³/√Hz random walk.
+pub const MEMS_ACCEL: AxisNoise = AxisNoise {
+    offset: 0.0,
+    noise_density: 2e-3,
+    bias_instability: 4e-4,
+    random_walk: 3e-5,
+};
+
+/// The noise of a MEMS gyroscope axis of the benchmark log (rad/s): 0.34 °/√h white, 6 °/h
+/// bias instability, 2e-6 rad/s²/√Hz random walk.
+pub const MEMS_GYRO: AxisNoise = AxisNoise {
+    offset: 0.0,
+    noise_density: 1e-4,
+    bias_instability: 3e-5,
+    random_walk: 2e-6,
+};
+
+/// A static log as text, `t ax ay az wx wy wz` (s, m/s², rad/s), of a MEMS IMU
+/// ([`MEMS_ACCEL`], [`MEMS_GYRO`]) lying level (gravity on z, small biases), `samples` rows
+/// at `rate` Hz; each axis has its own stream of `seed`.
+pub fn static_log_text(rate: f64, samples: usize, seed: u64) -> String {
+    use rand::SeedableRng;
+    use std::fmt::Write;
+    let offsets = [0.05, -0.03, 9.81, 0.002, -0.001, 0.003];
+    let axes: Vec<Vec<f64>> = (0..6)
+        .map(|k| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(k as u64);
+            let base = if k < 3 { MEMS_ACCEL } else { MEMS_GYRO };
+            let noise = AxisNoise {
+                offset: offsets[k],
+                ..base
+            };
+            simulate_axis(&noise, rate, samples, &mut rng)
+        })
+        .collect();
+    let mut out = String::with_capacity(samples * 80);
+    for j in 0..samples {
+        let _ = write!(out, "{:.5}", j as f64 / rate);
+        for (k, axis) in axes.iter().enumerate() {
+            // Nine significant digits: the quantization (5e-10) is far below the noise.
+            let _ = if k < 3 {
+                write!(out, " {:.7}", axis[j])
+            } else {
+                write!(out, " {:.9}", axis[j])
+            };
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,291 @@
+//! `accelcal noise` end to end: a real static rest of the MPU-9150 logs, a moving log, a
+//! short log, units, calibration and the refusals.
+
+mod common;
+
+use common::{accelcal, json, stderr};
+use std::path::{Path, PathBuf};
+
+fn data(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
+}
+
+/// Lines 14961–15875 of imu0.log: its last rest (9 s, found by the detector; see
+/// crates/accelcal/tests/noise_real.rs).
+fn rest_segment(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(data("mpu9150/imu0.log")).unwrap();
+    let seg: String = text
+        .lines()
+        .skip(14960)
+        .take(915)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let p = dir.join("rest.txt");
+    std::fs::write(&p, seg).unwrap();
+    p
+}
+
+fn column(path: &Path, k: usize) -> Vec<f64> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().nth(k).unwrap().parse().unwrap())
+        .collect()
+}
+
+fn sample_sd(v: &[f64]) -> f64 {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+}
+
+#[test]
+fn a_real_rest_gives_kalibr_keys_and_n_matching_its_sample_sigma() {
+    let dir = tempfile::tempdir().unwrap();
+    let seg = rest_segment(dir.path());
+    let args = [
+        "noise",
+        "rest.txt",
+        "--rate",
+        "100",
+        "--unit",
+        "m/s^2",
+        "--gyro-unit",
+        "rad/s",
+        "--out",
+        "imu.yaml",
+        "--json",
+        "--plot",
+        "allan.svg",
+    ];
+    let o = accelcal(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&o);
+    for axis in 0..3 {
+        let n = j["accelerometer"]["noise_density"][axis].as_f64().unwrap();
+        let sd = sample_sd(&column(&seg, axis));
+        // White noise sampled at 100 Hz: σ_sample = N·√rate (to the 5 % that a 9 s rest of
+        // 915 samples allows).
+        assert!(
+            (n * 10.0 / sd - 1.0).abs() < 0.05,
+            "accelerometer {axis}: {n} vs σ {sd}"
+        );
+        assert!(
+            j["accelerometer"]["std"]["noise_density"][axis]
+                .as_f64()
+                .unwrap()
+                < 0.05 * n
+        );
+        // The hand-held gyroscope is not white at the shortest τ (its curve is flat to 0.04 s,
+        // then falls faster than −½): the fit starts later, and N·√rate is not its sample σ.
+        let g = j["gyroscope"]["noise_density"][axis].as_f64().unwrap();
+        assert!(g > 0.0 && j["gyroscope"]["allan"][axis]["fit_from_tau_s"].as_f64() > Some(0.01));
+    }
+    assert_eq!(
+        j["accelerometer"]["allan"][0]["tau_s"][0].as_f64(),
+        Some(0.01)
+    );
+    let yaml = std::fs::read_to_string(dir.path().join("imu.yaml")).unwrap();
+    for key in [
+        "accelerometer_noise_density:",
+        "accelerometer_random_walk:",
+        "gyroscope_noise_density:",
+        "gyroscope_random_walk:",
+        "update_rate: 100.000",
+        "linear_acceleration_covariance:",
+        "angular_velocity_covariance:",
+    ] {
+        assert!(yaml.contains(key), "{key} missing:\n{yaml}");
+    }
+    // 9 s cannot show a random walk: said in the file and on stderr.
+    assert!(yaml.contains("upper limit"), "{yaml}");
+    assert!(
+        stderr(&o).contains("too short to show the random walk"),
+        "{}",
+        stderr(&o)
+    );
+    let svg = std::fs::read_to_string(dir.path().join("allan.svg")).unwrap();
+    assert!(svg.contains("gyroscope Allan deviation") && svg.contains("averaging time"));
+    // The same again refuses to overwrite; --force replaces.
+    let again = accelcal(dir.path(), &args);
+    assert_eq!(again.status.code(), Some(2), "{}", stderr(&again));
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    assert!(accelcal(dir.path(), &forced).status.success());
+    // Degrees per second: the gyroscope values scale by π/180 exactly.
+    let deg = accelcal(
+        dir.path(),
+        &[
+            "noise",
+            "rest.txt",
+            "--rate",
+            "100",
+            "--unit",
+            "m/s^2",
+            "--gyro-unit",
+            "deg/s",
+            "--out",
+            "deg.yaml",
+            "--json",
+        ],
+    );
+    let d = json(&deg);
+    let ratio = d["gyroscope"]["noise_density"][1].as_f64().unwrap()
+        / j["gyroscope"]["noise_density"][1].as_f64().unwrap();
+    assert!(
+        (ratio / (std::f64::consts::PI / 180.0) - 1.0).abs() < 1e-9,
+        "{ratio}"
+    );
+}
+
+#[test]
+fn raw_readings_are_calibrated_first_with_cal() {
+    let dir = tempfile::tempdir().unwrap();
+    rest_segment(dir.path());
+    let log = data("mpu9150/imu0.log");
+    let cal = accelcal(
+        dir.path(),
+        &[
+            "calibrate",
+            log.to_str().unwrap(),
+            "--rate",
+            "100",
+            "--unit",
+            "m/s^2",
+            "--g",
+            "9.81",
+            "--out",
+            "cal.json",
+        ],
+    );
+    assert!(cal.status.success(), "{}", stderr(&cal));
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "noise",
+            "rest.txt",
+            "--rate",
+            "100",
+            "--gyro-unit",
+            "rad/s",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", out]);
+        let o = accelcal(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        json(&o)
+    };
+    let raw = run(&["--unit", "m/s^2"], "raw.yaml");
+    let calibrated = run(&["--cal", "cal.json"], "cal.yaml");
+    for axis in 0..3 {
+        let r = raw["accelerometer"]["noise_density"][axis]
+            .as_f64()
+            .unwrap();
+        let c = calibrated["accelerometer"]["noise_density"][axis]
+            .as_f64()
+            .unwrap();
+        // The scale factors are within 1 % of 1 (the published table): so is the ratio, but
+        // the calibration did change it.
+        assert!(
+            (c / r - 1.0).abs() < 0.01 && c != r,
+            "axis {axis}: {c} vs {r}"
+        );
+    }
+    let both = accelcal(
+        dir.path(),
+        &[
+            "noise", "rest.txt", "--rate", "100", "--cal", "cal.json", "--unit", "g", "--out",
+            "x.yaml",
+        ],
+    );
+    assert_eq!(both.status.code(), Some(2));
+}
+
+#[test]
+fn moving_gapped_and_unitless_logs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = data("mpu9150/imu0.log");
+    let log = log.to_str().unwrap();
+    let moving = accelcal(
+        dir.path(),
+        &[
+            "noise",
+            log,
+            "--rate",
+            "100",
+            "--unit",
+            "m/s^2",
+            "--gyro-unit",
+            "rad/s",
+            "--out",
+            "m.yaml",
+        ],
+    );
+    assert_eq!(moving.status.code(), Some(1), "{}", stderr(&moving));
+    assert!(
+        stderr(&moving).contains("the log moves"),
+        "{}",
+        stderr(&moving)
+    );
+    assert!(!dir.path().join("m.yaml").exists());
+    let no_unit = accelcal(
+        dir.path(),
+        &["noise", log, "--rate", "100", "--out", "u.yaml"],
+    );
+    assert_eq!(no_unit.status.code(), Some(2));
+    assert!(stderr(&no_unit).contains("--unit"), "{}", stderr(&no_unit));
+    let no_gyro_unit = accelcal(
+        dir.path(),
+        &[
+            "noise", log, "--rate", "100", "--unit", "m/s^2", "--out", "u.yaml",
+        ],
+    );
+    assert_eq!(no_gyro_unit.status.code(), Some(2));
+    assert!(stderr(&no_gyro_unit).contains("--gyro-unit"));
+    // g given for a log in m/s²: |a| is 9.8 g, not a static accelerometer in g.
+    rest_segment(dir.path());
+    let wrong = accelcal(
+        dir.path(),
+        &[
+            "noise",
+            "rest.txt",
+            "--rate",
+            "100",
+            "--unit",
+            "g",
+            "--gyro-unit",
+            "rad/s",
+            "--out",
+            "w.yaml",
+        ],
+    );
+    assert_eq!(wrong.status.code(), Some(2));
+    assert!(stderr(&wrong).contains("mean |a|"), "{}", stderr(&wrong));
+    // A time gap: the Allan variance needs an unbroken record.
+    let text = accelcal::noise::simulate::static_log_text(100.0, 3000, 3);
+    let gapped: String = text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| !(1500..1510).contains(i))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.path().join("gap.txt"), gapped).unwrap();
+    let gap = accelcal(
+        dir.path(),
+        &[
+            "noise",
+            "gap.txt",
+            "--unit",
+            "m/s^2",
+            "--gyro-unit",
+            "rad/s",
+            "--out",
+            "g.yaml",
+        ],
+    );
+    assert_eq!(gap.status.code(), Some(1), "{}", stderr(&gap));
+    assert!(
+        stderr(&gap).contains("gap.txt:1501: time gap"),
+        "{}",
+        stderr(&gap)
+    );
+}
