@@ -137,9 +137,14 @@ fn draw_panel(
         for (line, slope) in [(n.value, -0.5), (k.value, 0.5)] {
             if let Some(v) = line {
                 let at = if slope < 0.0 { 1.0 } else { 3.0 };
-                let pts: Vec<(f64, f64)> = [tau_lo, tau_hi]
-                    .iter()
-                    .map(|&t| (t, v * (t / at).powf(slope)))
+                // Sampled and kept inside the panel: plotters does not clip a segment whose
+                // end lies outside a log axis.
+                let pts: Vec<(f64, f64)> = (0..=100)
+                    .map(|k| {
+                        let t = x0 * (x1 / x0).powf(k as f64 / 100.0);
+                        (t, v * (t / at).powf(slope))
+                    })
+                    .filter(|p| (y0..y1).contains(&p.1))
                     .collect();
                 chart.draw_series(LineSeries::new(pts, color.mix(0.35).stroke_width(1)))?;
             }

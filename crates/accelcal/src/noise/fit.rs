@@ -122,7 +122,7 @@ fn fit_from(
     rate: f64,
     first: usize,
     active: [bool; NOISES],
-) -> Result<([f64; NOISES], [[f64; NOISES]; NOISES], DMatrix<f64>)> {
+) -> Result<Solved> {
     let k = q.len() - first;
     let tau: Vec<f64> = basis.clusters[first..]
         .iter()
@@ -155,32 +155,43 @@ fn fit_from(
         return Err(Error::Computation("the noise fit did not converge".into()));
     }
     let sigma = matrix(&theta);
-    Ok((theta, theta_cov, sigma))
+    Ok(Solved {
+        theta,
+        cov: theta_cov,
+        sigma,
+    })
+}
+
+/// θ = (N², flicker floor, K²/3), its covariance, and the covariance matrix of the points the
+/// fit used, under the model at θ.
+struct Solved {
+    theta: [f64; NOISES],
+    cov: [[f64; NOISES]; NOISES],
+    sigma: DMatrix<f64>,
 }
 
 /// A fit with the components that come out negative (not physical) removed in turn, and the
-/// unconstrained fit's 1σ kept for their upper limits: (constrained θ, its covariance, the
-/// model covariance matrix, the unconstrained 1σ of each component).
-type Constrained = (
-    [f64; NOISES],
-    [[f64; NOISES]; NOISES],
-    DMatrix<f64>,
-    [f64; NOISES],
-);
-
-fn fit_nonnegative(q: &[f64], basis: &Basis, rate: f64, first: usize) -> Result<Constrained> {
+/// unconstrained fit's 1σ of each component, kept for their upper limits.
+fn fit_nonnegative(
+    q: &[f64],
+    basis: &Basis,
+    rate: f64,
+    first: usize,
+) -> Result<(Solved, [f64; NOISES])> {
     let mut active = [true; NOISES];
-    let (mut theta, mut cov, mut sigma) = fit_from(q, basis, rate, first, active)?;
-    let free_std: [f64; NOISES] = std::array::from_fn(|i| cov[i][i].sqrt());
+    let mut solved = fit_from(q, basis, rate, first, active)?;
+    let free_std: [f64; NOISES] = std::array::from_fn(|i| solved.cov[i][i].sqrt());
     // White noise stays: every sensor has it, and the fit needs one component.
     while let Some(j) = (1..NOISES)
-        .filter(|&j| active[j] && theta[j] < 0.0)
-        .min_by(|&a, &b| (theta[a] / free_std[a]).total_cmp(&(theta[b] / free_std[b])))
+        .filter(|&j| active[j] && solved.theta[j] < 0.0)
+        .min_by(|&a, &b| {
+            (solved.theta[a] / free_std[a]).total_cmp(&(solved.theta[b] / free_std[b]))
+        })
     {
         active[j] = false;
-        (theta, cov, sigma) = fit_from(q, basis, rate, first, active)?;
+        solved = fit_from(q, basis, rate, first, active)?;
     }
-    Ok((theta, cov, sigma, free_std))
+    Ok((solved, free_std))
 }
 
 /// The model's Allan variance at τ for θ (absent components count as zero).
@@ -252,7 +263,7 @@ pub fn fit(q: &[f64], basis: &Basis, rate: f64) -> Result<Fit> {
     let mut chosen = None;
     let mut all = None;
     for first in 0..k.saturating_sub(NOISES) {
-        let (theta, cov, sigma, free) = fit_nonnegative(q, basis, rate, first)?;
+        let (Solved { theta, cov, sigma }, free) = fit_nonnegative(q, basis, rate, first)?;
         let model: Vec<f64> = tau[first..].iter().map(|&t| model_at(&theta, t)).collect();
         let t = misfit(&q[first..], &model, &sigma);
         let accepted = t <= chi2_999((k - first - NOISES) as f64);
@@ -269,8 +280,8 @@ pub fn fit(q: &[f64], basis: &Basis, rate: f64) -> Result<Fit> {
         Some(c) => c,
         // Three points: no degree of freedom to test.
         None => {
-            let (theta, cov, _, free) = fit_nonnegative(q, basis, rate, 0)?;
-            (theta, cov, free, 0, 0.0)
+            let (solved, free) = fit_nonnegative(q, basis, rate, 0)?;
+            (solved.theta, solved.cov, free, 0, 0.0)
         }
     };
     let a = alpha(&theta, rate);

@@ -121,46 +121,6 @@ pub fn expected_avar(noise: &AxisNoise, rate: f64, samples: usize, m: usize) -> 
     white + walk + gm
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_gauss_markov_sum_is_flat_at_the_design_floor() {
-        let noise = AxisNoise {
-            offset: 0.0,
-            noise_density: 0.0,
-            bias_instability: 1.0,
-            random_walk: 0.0,
-        };
-        let (rate, n) = (100.0, 1 << 16);
-        let floor = FLICKER_FLOOR;
-        // From 32 samples to a tenth of the record the floor is within 2 % (it falls to 0.86
-        // at one sample, where the processes faster than a sample are missing: white noise
-        // dominates there in any sensor).
-        let mut m = 32;
-        while m <= n / 10 {
-            let r = expected_avar(&noise, rate, n, m) / floor;
-            assert!((r - 1.0).abs() < 0.02, "m = {m}: {r}");
-            m *= 2;
-        }
-    }
-
-    #[test]
-    fn white_and_random_walk_have_their_textbook_avar() {
-        let noise = AxisNoise {
-            offset: 0.0,
-            noise_density: 2.0,
-            bias_instability: 0.0,
-            random_walk: 0.5,
-        };
-        let tau = 64.0 / 200.0;
-        let expect = 4.0 / tau + 0.25 * tau / 3.0;
-        let got = expected_avar(&noise, 200.0, 10_000, 64);
-        assert!((got / expect - 1.0).abs() < 1e-4, "{got} vs {expect}");
-    }
-}
-
 /// The noise of a MEMS accelerometer axis of the benchmark log (m/s²): 200 µg/√Hz white,
 /// 40 µg bias instability, 3e-5 m/s³/√Hz random walk.
 pub const MEMS_ACCEL: AxisNoise = AxisNoise {
@@ -212,4 +172,44 @@ pub fn static_log_text(rate: f64, samples: usize, seed: u64) -> String {
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_gauss_markov_sum_is_flat_at_the_design_floor() {
+        let noise = AxisNoise {
+            offset: 0.0,
+            noise_density: 0.0,
+            bias_instability: 1.0,
+            random_walk: 0.0,
+        };
+        let (rate, n) = (100.0, 1 << 16);
+        let floor = FLICKER_FLOOR;
+        // From 32 samples to a tenth of the record the floor is within 2 % (it falls to 0.86
+        // at one sample, where the processes faster than a sample are missing: white noise
+        // dominates there in any sensor).
+        let mut m = 32;
+        while m <= n / 10 {
+            let r = expected_avar(&noise, rate, n, m) / floor;
+            assert!((r - 1.0).abs() < 0.02, "m = {m}: {r}");
+            m *= 2;
+        }
+    }
+
+    #[test]
+    fn white_and_random_walk_have_their_textbook_avar() {
+        let noise = AxisNoise {
+            offset: 0.0,
+            noise_density: 2.0,
+            bias_instability: 0.0,
+            random_walk: 0.5,
+        };
+        let tau = 64.0 / 200.0;
+        let expect = 4.0 / tau + 0.25 * tau / 3.0;
+        let got = expected_avar(&noise, 200.0, 10_000, 64);
+        assert!((got / expect - 1.0).abs() < 1e-4, "{got} vs {expect}");
+    }
 }
