@@ -3,15 +3,21 @@
 
 mod common;
 
-use common::{accelcal, json, stderr};
+use common::{json, stderr};
 use std::path::{Path, PathBuf};
+use std::process::Output;
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(rel)
 }
 
+/// `accelcal` with the words of `line` (no word contains a space here) in `dir`.
+fn run(dir: &Path, line: &str) -> Output {
+    common::accelcal(dir, &line.split_whitespace().collect::<Vec<_>>())
+}
+
 /// Lines 14961–15875 of imu0.log: its last rest (9 s, found by the detector; see
-/// crates/accelcal/tests/noise_real.rs).
+/// crates/accelcal/tests/noise_real.rs), written to `dir`/rest.txt.
 fn rest_segment(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(data("mpu9150/imu0.log")).unwrap();
     let seg: String = text
@@ -38,26 +44,14 @@ fn sample_sd(v: &[f64]) -> f64 {
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
 }
 
+const SI: &str = "--rate 100 --unit m/s^2 --gyro-unit rad/s";
+
 #[test]
 fn a_real_rest_gives_kalibr_keys_and_n_matching_its_sample_sigma() {
     let dir = tempfile::tempdir().unwrap();
     let seg = rest_segment(dir.path());
-    let args = [
-        "noise",
-        "rest.txt",
-        "--rate",
-        "100",
-        "--unit",
-        "m/s^2",
-        "--gyro-unit",
-        "rad/s",
-        "--out",
-        "imu.yaml",
-        "--json",
-        "--plot",
-        "allan.svg",
-    ];
-    let o = accelcal(dir.path(), &args);
+    let line = format!("noise rest.txt {SI} --out imu.yaml --json --plot allan.svg");
+    let o = run(dir.path(), &line);
     assert!(o.status.success(), "{}", stderr(&o));
     let j = json(&o);
     for axis in 0..3 {
@@ -69,16 +63,15 @@ fn a_real_rest_gives_kalibr_keys_and_n_matching_its_sample_sigma() {
             (n * 10.0 / sd - 1.0).abs() < 0.05,
             "accelerometer {axis}: {n} vs σ {sd}"
         );
-        assert!(
-            j["accelerometer"]["std"]["noise_density"][axis]
-                .as_f64()
-                .unwrap()
-                < 0.05 * n
-        );
+        let std = j["accelerometer"]["std"]["noise_density"][axis]
+            .as_f64()
+            .unwrap();
+        assert!(std < 0.05 * n);
         // The hand-held gyroscope is not white at the shortest τ (its curve is flat to 0.04 s,
         // then falls faster than −½): the fit starts later, and N·√rate is not its sample σ.
         let g = j["gyroscope"]["noise_density"][axis].as_f64().unwrap();
-        assert!(g > 0.0 && j["gyroscope"]["allan"][axis]["fit_from_tau_s"].as_f64() > Some(0.01));
+        let from = j["gyroscope"]["allan"][axis]["fit_from_tau_s"].as_f64();
+        assert!(g > 0.0 && from > Some(0.01));
     }
     assert_eq!(
         j["accelerometer"]["allan"][0]["tau_s"][0].as_f64(),
@@ -98,38 +91,20 @@ fn a_real_rest_gives_kalibr_keys_and_n_matching_its_sample_sigma() {
     }
     // 9 s cannot show a random walk: said in the file and on stderr.
     assert!(yaml.contains("upper limit"), "{yaml}");
-    assert!(
-        stderr(&o).contains("too short to show the random walk"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("too short to show the random walk"));
     let svg = std::fs::read_to_string(dir.path().join("allan.svg")).unwrap();
     assert!(svg.contains("gyroscope Allan deviation") && svg.contains("averaging time"));
     // The same again refuses to overwrite; --force replaces.
-    let again = accelcal(dir.path(), &args);
-    assert_eq!(again.status.code(), Some(2), "{}", stderr(&again));
-    let mut forced = args.to_vec();
-    forced.push("--force");
-    assert!(accelcal(dir.path(), &forced).status.success());
+    assert_eq!(run(dir.path(), &line).status.code(), Some(2));
+    assert!(run(dir.path(), &format!("{line} --force")).status.success());
     // Degrees per second: the gyroscope values scale by π/180 exactly.
-    let deg = accelcal(
+    let deg = run(
         dir.path(),
-        &[
-            "noise",
-            "rest.txt",
-            "--rate",
-            "100",
-            "--unit",
-            "m/s^2",
-            "--gyro-unit",
-            "deg/s",
-            "--out",
-            "deg.yaml",
-            "--json",
-        ],
+        "noise rest.txt --rate 100 --unit m/s^2 --gyro-unit deg/s --out deg.yaml --json",
     );
-    let d = json(&deg);
-    let ratio = d["gyroscope"]["noise_density"][1].as_f64().unwrap()
+    let ratio = json(&deg)["gyroscope"]["noise_density"][1]
+        .as_f64()
+        .unwrap()
         / j["gyroscope"]["noise_density"][1].as_f64().unwrap();
     assert!(
         (ratio / (std::f64::consts::PI / 180.0) - 1.0).abs() < 1e-9,
@@ -142,40 +117,19 @@ fn raw_readings_are_calibrated_first_with_cal() {
     let dir = tempfile::tempdir().unwrap();
     rest_segment(dir.path());
     let log = data("mpu9150/imu0.log");
-    let cal = accelcal(
-        dir.path(),
-        &[
-            "calibrate",
-            log.to_str().unwrap(),
-            "--rate",
-            "100",
-            "--unit",
-            "m/s^2",
-            "--g",
-            "9.81",
-            "--out",
-            "cal.json",
-        ],
-    );
+    let line = format!("calibrate {} {SI} --g 9.81 --out cal.json", log.display());
+    let cal = run(dir.path(), &line.replace(" --gyro-unit rad/s", ""));
     assert!(cal.status.success(), "{}", stderr(&cal));
-    let run = |extra: &[&str], out: &str| {
-        let mut args = vec![
-            "noise",
-            "rest.txt",
-            "--rate",
-            "100",
-            "--gyro-unit",
-            "rad/s",
-            "--json",
-        ];
-        args.extend_from_slice(extra);
-        args.extend_from_slice(&["--out", out]);
-        let o = accelcal(dir.path(), &args);
+    let noise = |extra: &str| {
+        let o = run(
+            dir.path(),
+            &format!("noise rest.txt --rate 100 --gyro-unit rad/s --json {extra}"),
+        );
         assert!(o.status.success(), "{}", stderr(&o));
         json(&o)
     };
-    let raw = run(&["--unit", "m/s^2"], "raw.yaml");
-    let calibrated = run(&["--cal", "cal.json"], "cal.yaml");
+    let raw = noise("--unit m/s^2 --out raw.yaml");
+    let calibrated = noise("--cal cal.json --out cal.yaml");
     for axis in 0..3 {
         let r = raw["accelerometer"]["noise_density"][axis]
             .as_f64()
@@ -190,12 +144,9 @@ fn raw_readings_are_calibrated_first_with_cal() {
             "axis {axis}: {c} vs {r}"
         );
     }
-    let both = accelcal(
+    let both = run(
         dir.path(),
-        &[
-            "noise", "rest.txt", "--rate", "100", "--cal", "cal.json", "--unit", "g", "--out",
-            "x.yaml",
-        ],
+        "noise rest.txt --rate 100 --cal cal.json --unit g --out x.yaml",
     );
     assert_eq!(both.status.code(), Some(2));
 }
@@ -204,22 +155,8 @@ fn raw_readings_are_calibrated_first_with_cal() {
 fn moving_gapped_and_unitless_logs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let log = data("mpu9150/imu0.log");
-    let log = log.to_str().unwrap();
-    let moving = accelcal(
-        dir.path(),
-        &[
-            "noise",
-            log,
-            "--rate",
-            "100",
-            "--unit",
-            "m/s^2",
-            "--gyro-unit",
-            "rad/s",
-            "--out",
-            "m.yaml",
-        ],
-    );
+    let log = log.display();
+    let moving = run(dir.path(), &format!("noise {log} {SI} --out m.yaml"));
     assert_eq!(moving.status.code(), Some(1), "{}", stderr(&moving));
     assert!(
         stderr(&moving).contains("the log moves"),
@@ -227,36 +164,20 @@ fn moving_gapped_and_unitless_logs_are_refused() {
         stderr(&moving)
     );
     assert!(!dir.path().join("m.yaml").exists());
-    let no_unit = accelcal(
-        dir.path(),
-        &["noise", log, "--rate", "100", "--out", "u.yaml"],
-    );
+    let no_unit = run(dir.path(), &format!("noise {log} --rate 100 --out u.yaml"));
     assert_eq!(no_unit.status.code(), Some(2));
     assert!(stderr(&no_unit).contains("--unit"), "{}", stderr(&no_unit));
-    let no_gyro_unit = accelcal(
+    let no_gyro_unit = run(
         dir.path(),
-        &[
-            "noise", log, "--rate", "100", "--unit", "m/s^2", "--out", "u.yaml",
-        ],
+        &format!("noise {log} --rate 100 --unit g --out u.yaml"),
     );
     assert_eq!(no_gyro_unit.status.code(), Some(2));
     assert!(stderr(&no_gyro_unit).contains("--gyro-unit"));
     // g given for a log in m/s²: |a| is 9.8 g, not a static accelerometer in g.
     rest_segment(dir.path());
-    let wrong = accelcal(
+    let wrong = run(
         dir.path(),
-        &[
-            "noise",
-            "rest.txt",
-            "--rate",
-            "100",
-            "--unit",
-            "g",
-            "--gyro-unit",
-            "rad/s",
-            "--out",
-            "w.yaml",
-        ],
+        "noise rest.txt --rate 100 --unit g --gyro-unit rad/s --out w.yaml",
     );
     assert_eq!(wrong.status.code(), Some(2));
     assert!(stderr(&wrong).contains("mean |a|"), "{}", stderr(&wrong));
@@ -269,18 +190,9 @@ fn moving_gapped_and_unitless_logs_are_refused() {
         .map(|(_, l)| format!("{l}\n"))
         .collect();
     std::fs::write(dir.path().join("gap.txt"), gapped).unwrap();
-    let gap = accelcal(
+    let gap = run(
         dir.path(),
-        &[
-            "noise",
-            "gap.txt",
-            "--unit",
-            "m/s^2",
-            "--gyro-unit",
-            "rad/s",
-            "--out",
-            "g.yaml",
-        ],
+        "noise gap.txt --unit m/s^2 --gyro-unit rad/s --out g.yaml",
     );
     assert_eq!(gap.status.code(), Some(1), "{}", stderr(&gap));
     assert!(

@@ -116,6 +116,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         warn("the log has no gyroscope columns: only the accelerometer keys are written");
     }
     for s in &sensors {
+        for (i, a) in s.axes.iter().enumerate() {
+            if !a.fit.consistent {
+                warn(&format!(
+                    "{} axis {}: the Allan curve does not follow white noise + bias \
+                     instability + random walk from any τ (χ² = {:.1}): its values are not to \
+                     be trusted — look at the plot",
+                    s.name, AXES[i], a.fit.misfit
+                ));
+            } else if a.fit.first > 0 {
+                warn(&format!(
+                    "{} axis {}: the fit starts at τ = {} s; the shorter τ lie off the model \
+                     (a low-pass filter in the sensor, or vibration)",
+                    s.name, AXES[i], a.tau[a.fit.first]
+                ));
+            }
+        }
         let short: Vec<&str> = (0..3)
             .filter(|&i| s.axes[i].fit.random_walk().value.is_none())
             .map(|i| AXES[i])

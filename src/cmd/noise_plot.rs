@@ -67,6 +67,8 @@ fn draw_panel(
         .configure_mesh()
         .x_desc("averaging time τ (s)")
         .y_desc(format!("Allan deviation ({})", s.unit))
+        .x_labels(8)
+        .y_labels(8)
         .x_label_formatter(&|v| format!("{v:.0e}"))
         .y_label_formatter(&|v| format!("{v:.1e}"))
         .label_style(("sans-serif", 14))

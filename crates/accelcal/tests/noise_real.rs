@@ -2,11 +2,9 @@
 //! 100 Hz, m/s²). Its white noise density N must agree with the standard errors that the
 //! calibration's detector reports for the same rest: sample σ = se·√n ≈ N·√rate.
 
-use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::{DetectOptions, calibrate_log};
+use accelcal::detect::{DetectOptions, Detector};
 use accelcal::io::log::{LogFormat, read_log};
 use accelcal::noise::{basis_for, characterize_axis};
-use accelcal::strategy::direct::Units;
 
 const RATE: f64 = 100.0;
 
@@ -18,19 +16,10 @@ fn white_noise_of_a_real_rest_matches_the_detectors_standard_errors() {
         ..LogFormat::default()
     };
     let log = read_log(std::path::Path::new(&path), &how).unwrap();
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    };
-    let got = calibrate_log(
-        &log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &Coefficients([0.0; COUNT]),
-        &units,
-    )
-    .unwrap();
-    let rest = got.intervals.iter().max_by_key(|i| i.len()).unwrap();
+    // The detector of `calibrate` at its default settings and the middle of its thresholds.
+    let detector = Detector::new(&log, &DetectOptions::default()).unwrap();
+    let (intervals, _) = detector.intervals(5.0);
+    let rest = intervals.iter().max_by_key(|i| i.len()).unwrap();
     let samples = &log.accel[rest.start..rest.end];
     let basis = basis_for(samples.len()).unwrap();
     eprintln!(
