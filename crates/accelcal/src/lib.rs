@@ -9,6 +9,7 @@ pub mod coefficients;
 pub mod detect;
 pub mod error;
 pub mod gauge;
+pub mod gyro;
 pub mod io;
 pub mod live;
 pub mod model;

@@ -3,12 +3,14 @@
 //! profile, so that the motion starts and ends at rest as a hand's does).
 
 use crate::coefficients::Coefficients;
+use crate::gyro::GyroModel;
 use crate::io::log::Log;
 use crate::model::forward;
 use nalgebra::{UnitQuaternion, Vector3, Vector4};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use std::f64::consts::PI;
 
 /// What to simulate.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,6 +54,18 @@ fn smoothstep(u: f64) -> (f64, f64) {
     (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u))
 }
 
+/// The gyroscope of a simulated IMU and how it is turned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GyroTruth {
+    /// The gyroscope's coefficients (raw = K ⊙ (E·ω) + b, ω in rad/s in the body frame, which
+    /// is the accelerometer's calibrated frame when its truth is in the gauge form).
+    pub model: GyroModel,
+    /// None: each rest is a new uniformly random attitude. Some(axis): every turn is about this
+    /// body axis, by an angle drawn from 45° to 180° (a log the gyroscope cannot be calibrated
+    /// from).
+    pub turn_axis: Option<Vector3<f64>>,
+}
+
 /// Simulates a log of a sensor with coefficients `truth` (raw output in its units) held in
 /// random attitudes for the lengths of `spec.static_s`, turned between them by slerp.
 pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) -> SimulatedLog {
@@ -63,6 +77,51 @@ pub fn simulate_log(truth: &Coefficients, spec: &LogSpec, rng: &mut ChaCha8Rng) 
 /// following a guide.
 pub fn simulate_log_with(
     truth: &Coefficients,
+    spec: &LogSpec,
+    rng: &mut ChaCha8Rng,
+    attitude: impl FnMut(usize, &mut ChaCha8Rng) -> UnitQuaternion<f64>,
+) -> SimulatedLog {
+    simulate(truth, None, spec, rng, attitude)
+}
+
+/// Simulates an IMU: the accelerometer as [`simulate_log`] and the gyroscope `gyro` with the
+/// white noise `spec.gyro_noise` (rad/s per sample, before the model; zero when None). Each
+/// gyroscope sample is the mean rate over the step to the next sample (what an integrating
+/// gyroscope outputs), so that the steps' exponentials give the simulated attitudes exactly.
+pub fn simulate_imu_log(
+    truth: &Coefficients,
+    gyro: &GyroTruth,
+    spec: &LogSpec,
+    rng: &mut ChaCha8Rng,
+) -> SimulatedLog {
+    let spec = LogSpec {
+        gyro_noise: Some(spec.gyro_noise.unwrap_or(0.0)),
+        ..spec.clone()
+    };
+    match gyro.turn_axis {
+        None => simulate(truth, Some(gyro), &spec, rng, |_, rng| random_attitude(rng)),
+        Some(axis) => {
+            // Each rest turned from the previous one about the same body axis.
+            let mut previous: Option<UnitQuaternion<f64>> = None;
+            let one_axis = move |_: usize, rng: &mut ChaCha8Rng| {
+                let q = match previous {
+                    None => random_attitude(rng),
+                    Some(q) => {
+                        let angle = rng.random_range(0.25 * PI..=PI);
+                        q * UnitQuaternion::from_scaled_axis(axis.normalize() * angle)
+                    }
+                };
+                previous = Some(q);
+                q
+            };
+            simulate(truth, Some(gyro), &spec, rng, one_axis)
+        }
+    }
+}
+
+fn simulate(
+    truth: &Coefficients,
+    gyro_truth: Option<&GyroTruth>,
     spec: &LogSpec,
     rng: &mut ChaCha8Rng,
     mut attitude: impl FnMut(usize, &mut ChaCha8Rng) -> UnitQuaternion<f64>,
@@ -83,7 +142,8 @@ pub fn simulate_log_with(
             let n = Vector3::from_fn(|_, _| noise.sample(rng));
             t.push(t_now);
             accel.push(forward(truth, &(a + n)));
-            gyro.push(w + Vector3::from_fn(|_, _| gyro_noise.sample(rng)));
+            let w = w + Vector3::from_fn(|_, _| gyro_noise.sample(rng));
+            gyro.push(gyro_truth.map_or(w, |g| g.model.forward(&w)));
         };
     let mut q = attitude(0, rng);
     let mut j = 0usize;
@@ -110,8 +170,15 @@ pub fn simulate_log_with(
             let u = (j as f64 * dt - t0) / duration;
             let (s, ds) = smoothstep(u);
             let q_now = q * UnitQuaternion::from_scaled_axis(axis * angle * s);
-            // Body rate of a rotation about a body-fixed axis.
-            sample(j as f64 * dt, &q_now, axis * angle * ds / duration, rng);
+            let w = if gyro_truth.is_some() {
+                // The mean rate over the step to the next sample (the last step ends at rest).
+                let u_next = (((j + 1) as f64 * dt - t0) / duration).min(1.0);
+                axis * angle * (smoothstep(u_next).0 - s) / dt
+            } else {
+                // Body rate of a rotation about a body-fixed axis.
+                axis * angle * ds / duration
+            };
+            sample(j as f64 * dt, &q_now, w, rng);
             j += 1;
         }
         q = next;

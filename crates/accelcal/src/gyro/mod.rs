@@ -1,0 +1,325 @@
+//! Gyroscope calibration beside the accelerometer, from the same hand-held log (issue 12).
+//!
+//! Model ([`model`]): raw = K ⊙ (E·ω) + b, ω in rad/s in the accelerometer's calibrated frame;
+//! the accelerometer's calibration fixes that frame, so all six misalignments of E are
+//! observable. The bias b is the weighted mean of the gyroscope over every rest (with a drift
+//! check between the first and the last rest); K and E come from the rotations between
+//! consecutive rests ([`fit`]): the calibrated rate integrated over a motion must turn the
+//! first rest's gravity direction into the next one's. A Ferraris session's labelled turns
+//! give the closed-form calibration of [`ferraris`].
+//!
+//! At rest a gyroscope also reads the Earth's rotation (up to 15 °/h); the bias absorbs its
+//! mean over the rests, which is far below a MEMS gyroscope's own bias.
+
+pub mod ferraris;
+pub mod fit;
+pub mod model;
+pub mod motion;
+pub mod so3;
+
+pub use model::{GyroModel, unit_scale};
+
+use crate::detect::Interval;
+use crate::error::{Error, Result};
+use crate::io::log::{Log, median_step};
+use crate::model::Inverse;
+pub use fit::AccelUncertainty;
+use motion::{Motion, Rest};
+use nalgebra::{Matrix3, Vector3};
+
+/// °/h per rad/s.
+pub const DEG_PER_H: f64 = 180.0 / std::f64::consts::PI * 3600.0;
+
+/// 1σ of a gyroscope calibration's coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GyroStd {
+    /// Of K (raw units per rad/s).
+    pub scale: Vector3<f64>,
+    /// Of b (raw units).
+    pub bias: Vector3<f64>,
+    /// Of E's off-diagonals (rad); zero on the diagonal.
+    pub misalignment: Matrix3<f64>,
+}
+
+/// The change of the bias between the first and the last rest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drift {
+    /// Last rest's mean minus the first's, per axis (°/h).
+    pub deg_per_h: Vector3<f64>,
+    /// 1σ of that difference from the two rests' standard errors (°/h).
+    pub sigma_deg_per_h: Vector3<f64>,
+    /// Time between the two rests' middles (s).
+    pub seconds: f64,
+}
+
+impl Drift {
+    /// True when the change exceeds three of its σ on some axis.
+    pub fn significant(&self) -> bool {
+        (0..3).any(|i| self.deg_per_h[i].abs() > 3.0 * self.sigma_deg_per_h[i])
+    }
+}
+
+/// How the gyroscope calibration was obtained: the `fit` of the file's `gyroscope` object.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GyroFitSummary {
+    /// "rotations" (hand-held log) or "ferraris" (labelled turns).
+    pub method: String,
+    /// Pairs of rests (rotations) or turns (ferraris) used.
+    pub pairs: usize,
+    /// RMS of the per-pair direction error (deg) before calibration (the raw rate in its
+    /// nominal unit, no bias removed) and after.
+    pub rms_direction_error_deg: [f64; 2],
+    /// The bias change between the first and last rest, when there are two rests.
+    pub drift: Option<Drift>,
+}
+
+/// A gyroscope calibration: what the calibration file's `gyroscope` object holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GyroCalibration {
+    /// The raw unit ("rad/s", "deg/s", "count", …).
+    pub unit: String,
+    /// K, b and E.
+    pub model: GyroModel,
+    /// Their 1σ.
+    pub std: GyroStd,
+    /// How the fit went.
+    pub fit: GyroFitSummary,
+}
+
+/// One pair's direction error before and after calibration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairError {
+    /// Middle of the first rest (s).
+    pub t_from: f64,
+    /// Middle of the second rest (s).
+    pub t_to: f64,
+    /// Direction error with the raw rate (deg).
+    pub before_deg: f64,
+    /// Direction error with the calibrated rate (deg).
+    pub after_deg: f64,
+}
+
+/// A calibration with its per-pair detail and what the user should be told.
+#[derive(Clone, Debug)]
+pub struct GyroOutcome {
+    /// The calibration.
+    pub calibration: GyroCalibration,
+    /// Per pair (or per turn of a Ferraris session).
+    pub pairs: Vec<PairError>,
+    /// Σr²/(dof) of the weighted fit (1 when the noise model holds); None for the closed-form
+    /// Ferraris calibration, which has no redundancy.
+    pub s2: Option<f64>,
+    /// Warnings (drift, left-out turns).
+    pub warnings: Vec<String>,
+}
+
+/// Settings of the log calibration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GyroOptions {
+    /// The gyroscope's raw unit; rad/s and deg/s give the start scale, other units are
+    /// searched for it.
+    pub unit: String,
+    /// Time cut from each end of every static interval (s), at most a quarter of it.
+    pub margin_s: f64,
+}
+
+impl Default for GyroOptions {
+    fn default() -> Self {
+        GyroOptions {
+            unit: "rad/s".into(),
+            margin_s: 0.25,
+        }
+    }
+}
+
+/// The bias as the mean of the rests' means weighted by their inverse squared standard
+/// errors (equal weights when some have none), with its 1σ per axis.
+pub fn weighted_bias(rests: &[Rest]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut bias = Vector3::zeros();
+    let mut sigma = Vector3::zeros();
+    for axis in 0..3 {
+        let all_known = rests.iter().all(|r| r.gyro_se[axis] > 0.0);
+        let w: Vec<f64> = rests
+            .iter()
+            .map(|r| {
+                if all_known {
+                    r.gyro_se[axis].powi(-2)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let total: f64 = w.iter().sum();
+        bias[axis] = rests
+            .iter()
+            .zip(&w)
+            .map(|(r, w)| r.gyro_mean[axis] * w)
+            .sum::<f64>()
+            / total;
+        sigma[axis] = if all_known { total.powf(-0.5) } else { 0.0 };
+    }
+    (bias, sigma)
+}
+
+/// The drift check: last rest minus first, in °/h at scale `scale` (raw units per rad/s).
+pub fn drift(rests: &[Rest], scale: &Vector3<f64>) -> Option<Drift> {
+    let (first, last) = (rests.first()?, rests.last()?);
+    if rests.len() < 2 {
+        return None;
+    }
+    let d = (last.gyro_mean - first.gyro_mean).component_div(scale) * DEG_PER_H;
+    let s = (last.gyro_se.component_mul(&last.gyro_se)
+        + first.gyro_se.component_mul(&first.gyro_se))
+    .map(f64::sqrt)
+    .component_div(&scale.abs())
+        * DEG_PER_H;
+    Some(Drift {
+        deg_per_h: d,
+        sigma_deg_per_h: s,
+        seconds: last.t_mid - first.t_mid,
+    })
+}
+
+/// The warning for a significant drift.
+pub fn drift_warning(d: &Drift) -> String {
+    format!(
+        "the gyroscope's bias changed by ({:+.1}, {:+.1}, {:+.1}) °/h (± {:.1}, {:.1}, {:.1}) \
+         between the first and the last rest, {:.0} s apart: a bias that moves during the log \
+         shows in the turns as scale and misalignment error; let the sensor warm up first or \
+         record a shorter log",
+        d.deg_per_h.x,
+        d.deg_per_h.y,
+        d.deg_per_h.z,
+        d.sigma_deg_per_h.x,
+        d.sigma_deg_per_h.y,
+        d.sigma_deg_per_h.z,
+        d.seconds
+    )
+}
+
+/// The start scale (raw units per rad/s): the unit's, or, for a unit that does not say it, the
+/// common scale of a log grid from 1e-3 to 1e6 that best predicts the turns.
+fn start_scale(unit: &str, bias: &Vector3<f64>, rests: &[Rest], motions: &[Motion]) -> f64 {
+    if let Some(s) = unit_scale(unit) {
+        return s;
+    }
+    let cost = |k: f64| -> f64 {
+        let model = GyroModel {
+            bias: *bias,
+            ..GyroModel::ideal(k)
+        };
+        fit::direction_errors(&model, rests, motions)
+            .map(|e| e.iter().map(|x| x * x).sum())
+            .unwrap_or(f64::INFINITY)
+    };
+    let grid = (0..=90).map(|i| 10f64.powf(-3.0 + i as f64 / 10.0));
+    grid.map(|k| (k, cost(k)))
+        .fold(
+            (1.0, f64::INFINITY),
+            |best, (k, c)| if c < best.1 { (k, c) } else { best },
+        )
+        .0
+}
+
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
+/// The accelerometer's calibration with its covariance, from the LM fit of `model` on the
+/// static `intervals` (the same deterministic fit the log calibration made).
+pub fn accel_uncertainty(intervals: &[Interval], model: crate::Model) -> Result<AccelUncertainty> {
+    let positions = crate::detect::positions_of(intervals);
+    let fit = crate::solve::lm::fit(
+        &positions,
+        model,
+        &crate::Coefficients([0.0; crate::coefficients::COUNT]),
+    )?;
+    Ok(AccelUncertainty {
+        coefficients: fit.coefficients,
+        free: fit.info.free.clone(),
+        covariance: &fit.info.inverse * fit.s2,
+    })
+}
+
+/// Calibrates the gyroscope of `log` from its static `intervals` (in time order) and the
+/// accelerometer's calibration `accel` (which fixes the frame; its covariance, when given, is
+/// carried into the 1σ).
+pub fn calibrate_gyro(
+    log: &Log,
+    intervals: &[Interval],
+    accel: &Inverse,
+    accel_uncertainty: Option<&AccelUncertainty>,
+    opts: &GyroOptions,
+) -> Result<GyroOutcome> {
+    let gyro = log.gyro.as_ref().ok_or_else(|| Error::File {
+        file: log.file.clone(),
+        message: "the log has no gyroscope columns wx, wy, wz".into(),
+    })?;
+    let t = log.times()?;
+    if intervals.len() < 2 {
+        return Err(Error::Data(
+            "the gyroscope needs at least two rests with turns between them".into(),
+        ));
+    }
+    let rests = motion::rests(t, &log.accel, gyro, intervals, accel, opts.margin_s)?;
+    let mut warnings = Vec::new();
+    let motions = motion::motions(t, gyro, &rests, median_step(t), &mut warnings);
+    let (bias, bias_sigma) = weighted_bias(&rests);
+    let k0 = start_scale(&opts.unit, &bias, &rests, &motions);
+    let start = GyroModel {
+        bias,
+        ..GyroModel::ideal(k0)
+    };
+    // The white noise of one sample: the rests' pooled variance, averaged over the axes.
+    let n_total: usize = rests.iter().map(|r| r.end - r.start - 1).sum();
+    let pooled: Vector3<f64> = rests
+        .iter()
+        .map(|r| r.gyro_var * (r.end - r.start - 1) as f64)
+        .sum::<Vector3<f64>>()
+        / n_total.max(1) as f64;
+    let rate_var = pooled.mean() / (k0 * k0);
+    let solved = fit::fit_rotations(&start, &rests, &motions, rate_var, accel_uncertainty)?;
+    let before_model = GyroModel::ideal(k0);
+    let before = fit::direction_errors(&before_model, &rests, &motions)?;
+    let after = fit::direction_errors(&solved.model, &rests, &motions)?;
+    let pairs: Vec<PairError> = motions
+        .iter()
+        .enumerate()
+        .map(|(p, mo)| PairError {
+            t_from: rests[mo.from].t_mid,
+            t_to: rests[mo.from + 1].t_mid,
+            before_deg: before[p],
+            after_deg: after[p],
+        })
+        .collect();
+    let drift = drift(&rests, &solved.model.scale);
+    if let Some(d) = &drift
+        && d.significant()
+    {
+        warnings.push(drift_warning(d));
+    }
+    let mut misalignment = Matrix3::zeros();
+    for (p, &(r, c)) in model::E_CELLS.iter().enumerate() {
+        misalignment[(r, c)] = solved.std[3 + p];
+    }
+    Ok(GyroOutcome {
+        calibration: GyroCalibration {
+            unit: opts.unit.clone(),
+            model: solved.model,
+            std: GyroStd {
+                scale: Vector3::new(solved.std[0], solved.std[1], solved.std[2]),
+                bias: bias_sigma,
+                misalignment,
+            },
+            fit: GyroFitSummary {
+                method: "rotations".into(),
+                pairs: motions.len(),
+                rms_direction_error_deg: [rms(&before), rms(&after)],
+                drift,
+            },
+        },
+        pairs,
+        s2: Some(solved.s2),
+        warnings,
+    })
+}

@@ -1,0 +1,227 @@
+//! The gyroscope calibration on simulated hand-held IMU logs with a known truth (issue 12):
+//! noise-free recovery, 1σ that match the scatter over 200 seeds, and the rank error of a log
+//! turned about one axis only.
+
+use accelcal::coefficients::{COUNT, Coefficients, Model};
+use accelcal::detect::{DetectOptions, Interval, calibrate_log, mean_and_se};
+use accelcal::gyro::model::{E_CELLS, NAMES};
+use accelcal::gyro::{GyroModel, GyroOptions, GyroOutcome, accel_uncertainty, calibrate_gyro};
+use accelcal::model::Inverse;
+use accelcal::simulate::noise_rng;
+use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log};
+use accelcal::strategy::direct::Units;
+use nalgebra::Vector3;
+use rand::Rng;
+use rayon::prelude::*;
+
+/// A MEMS-like accelerometer in m/s², in the gauge9 frame (so its calibrated frame is the
+/// body frame in which the gyroscope's truth is given).
+fn accel_truth() -> Coefficients {
+    let mut c = Coefficients([0.0; COUNT]);
+    c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+    c.0[6] = 1e-3;
+    c.0[7] = -2e-3;
+    c.0[9] = 1.5e-3;
+    c
+}
+
+/// A gyroscope in rad/s with scale errors of 0.5–3 % (either sign), misalignments up to 1°
+/// and biases up to 0.02 rad/s, drawn from `seed`.
+fn gyro_truth(seed: u64) -> GyroModel {
+    let mut rng = noise_rng(seed, 2000);
+    let mut model = GyroModel::ideal(1.0);
+    for i in 0..3 {
+        let err = rng.random_range(0.005..0.03) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        model.scale[i] = 1.0 + err;
+        model.bias[i] = rng.random_range(-0.02..0.02);
+    }
+    for &(r, c) in &E_CELLS {
+        model.misalignment[(r, c)] = rng.random_range(-1.0f64..1.0).to_radians();
+    }
+    model
+}
+
+fn spec(seed: u64, rests: usize, noise: (f64, f64)) -> LogSpec {
+    let mut rng = noise_rng(seed, 1000);
+    LogSpec {
+        rate: 100.0,
+        static_s: (0..rests).map(|_| rng.random_range(2.0..3.5)).collect(),
+        move_s: (1.0, 2.0),
+        noise_g: noise.0,
+        gyro_noise: Some(noise.1),
+    }
+}
+
+fn true_intervals(sim: &accelcal::simulate_log::SimulatedLog) -> Vec<Interval> {
+    let t = sim.log.t.as_ref().unwrap();
+    sim.intervals
+        .iter()
+        .map(|&(a, b)| {
+            let start = t.iter().position(|&x| x >= a - 1e-9).unwrap();
+            let end = t.iter().position(|&x| x >= b - 1e-9).unwrap_or(t.len());
+            let (mean, se) = mean_and_se(&sim.log.accel[start..end]);
+            Interval {
+                start,
+                end,
+                t_start: a,
+                t_end: b,
+                mean,
+                se,
+            }
+        })
+        .collect()
+}
+
+fn units() -> Units {
+    Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    }
+}
+
+/// Detection, the accelerometer's gauge9 fit, then the gyroscope.
+fn run(
+    seed: u64,
+    rests: usize,
+    noise: (f64, f64),
+    axis: Option<Vector3<f64>>,
+) -> accelcal::Result<(GyroModel, GyroOutcome)> {
+    let truth = GyroTruth {
+        model: gyro_truth(seed),
+        turn_axis: axis,
+    };
+    let sim = simulate_imu_log(
+        &accel_truth(),
+        &truth,
+        &spec(seed, rests, noise),
+        &mut noise_rng(seed, 0),
+    );
+    let acc = calibrate_log(
+        &sim.log,
+        &DetectOptions::default(),
+        Model::Gauge9,
+        &Coefficients([0.0; COUNT]),
+        &units(),
+    )?;
+    let inv = Inverse::new(&acc.outcome.calibration.coefficients)?;
+    let unc = accel_uncertainty(&acc.intervals, Model::Gauge9)?;
+    let out = calibrate_gyro(
+        &sim.log,
+        &acc.intervals,
+        &inv,
+        Some(&unc),
+        &GyroOptions::default(),
+    )?;
+    Ok((truth.model, out))
+}
+
+/// The twelve coefficients (K, E's off-diagonals, b) of a model, and of a calibration's 1σ.
+fn values(m: &GyroModel) -> [f64; 12] {
+    let mut v = [0.0; 12];
+    v[..9].copy_from_slice(&m.params());
+    for i in 0..3 {
+        v[9 + i] = m.bias[i];
+    }
+    v
+}
+
+fn sigmas(o: &GyroOutcome) -> [f64; 12] {
+    let s = &o.calibration.std;
+    let mut v = [0.0; 12];
+    for i in 0..3 {
+        v[i] = s.scale[i];
+        v[9 + i] = s.bias[i];
+    }
+    for (p, &(r, c)) in E_CELLS.iter().enumerate() {
+        v[3 + p] = s.misalignment[(r, c)];
+    }
+    v
+}
+
+fn label(k: usize) -> String {
+    if k < 9 {
+        NAMES[k].to_string()
+    } else {
+        format!("bg{}", ["x", "y", "z"][k - 9])
+    }
+}
+
+#[test]
+fn noise_free_logs_give_the_truth_to_1e_6() {
+    for seed in 1..=3 {
+        let (truth, out) = run(seed, 14, (0.0, 0.0), None).unwrap();
+        let got = values(&out.calibration.model);
+        let want = values(&truth);
+        for k in 0..12 {
+            // Relative to the coefficient's scale: 1 for K, 1 rad for E, 1 rad/s for b.
+            let err = (got[k] - want[k]).abs() / want[k].abs().max(1.0);
+            assert!(
+                err <= 1e-6,
+                "seed {seed} {}: {} vs {} ({err:.1e})",
+                label(k),
+                got[k],
+                want[k]
+            );
+        }
+        let [before, after] = out.calibration.fit.rms_direction_error_deg;
+        assert!(before > 0.1 && after < 1e-4, "{before} {after}");
+    }
+}
+
+/// Typical MEMS noise: 3 mg per accelerometer sample, 1e-3 rad/s (0.057 °/s) per gyroscope
+/// sample at 100 Hz. Over 200 seeds the RMS error of every coefficient over the RMS of its
+/// reported 1σ must lie in [0.8, 1.25].
+#[test]
+fn reported_sigmas_match_the_scatter_over_200_seeds() {
+    let runs: Vec<([f64; 12], [f64; 12])> = (0..200u64)
+        .into_par_iter()
+        .map(|seed| {
+            let (truth, out) = run(100 + seed, 14, (3e-3, 1e-3), None).unwrap();
+            let got = values(&out.calibration.model);
+            let want = values(&truth);
+            let err: Vec<f64> = (0..12).map(|k| got[k] - want[k]).collect();
+            (err.try_into().unwrap(), sigmas(&out))
+        })
+        .collect();
+    let mut bad = Vec::new();
+    for k in 0..12 {
+        let rms_err = (runs.iter().map(|r| r.0[k].powi(2)).sum::<f64>() / 200.0).sqrt();
+        let rms_sig = (runs.iter().map(|r| r.1[k].powi(2)).sum::<f64>() / 200.0).sqrt();
+        let ratio = rms_err / rms_sig;
+        println!(
+            "{:<5} RMS error {rms_err:.3e}  RMS 1σ {rms_sig:.3e}  ratio {ratio:.3}",
+            label(k)
+        );
+        if !(0.8..=1.25).contains(&ratio) {
+            bad.push(format!("{} {ratio:.3}", label(k)));
+        }
+    }
+    assert!(bad.is_empty(), "ratios outside [0.8, 1.25]: {bad:?}");
+}
+
+/// A log turned about the body z axis only: the accelerometer cannot be calibrated from it
+/// either, so the truth stands in for it and the simulated rests for the detector's.
+#[test]
+fn turns_about_one_axis_are_refused_naming_what_they_cannot_see() {
+    let seed = 7;
+    let truth = GyroTruth {
+        model: gyro_truth(seed),
+        turn_axis: Some(Vector3::z()),
+    };
+    let sim = simulate_imu_log(
+        &accel_truth(),
+        &truth,
+        &spec(seed, 14, (3e-3, 1e-3)),
+        &mut noise_rng(seed, 0),
+    );
+    let intervals = true_intervals(&sim);
+    let inv = Inverse::new(&accel_truth()).unwrap();
+    let e = calibrate_gyro(&sim.log, &intervals, &inv, None, &GyroOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cannot determine"), "{e}");
+    for name in ["Kgx", "Kgy", "Egyx", "Egxy", "Egzx", "Egzy"] {
+        assert!(e.contains(name), "{name} missing: {e}");
+    }
+    assert!(!e.contains("Kgz"), "{e}");
+}
