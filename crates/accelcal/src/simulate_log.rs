@@ -224,3 +224,39 @@ pub fn benchmark_log_text() -> String {
     }
     out
 }
+
+/// The gyroscope benchmark log: 51 000 rows at 100 Hz of a MEMS-like IMU (accelerometer as in
+/// [`benchmark_log_text`], in m/s²; gyroscope in rad/s with 1–2 % scale errors, misalignments
+/// up to 0.8°, 1e-3 rad/s noise), 38 rests of 10.5–13.5 s joined by 1–3 s turns. Deterministic.
+pub fn gyro_benchmark_log() -> SimulatedLog {
+    use nalgebra::Matrix3;
+    let mut c = Coefficients([0.0; crate::coefficients::COUNT]);
+    c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+    let mut rng = crate::simulate::noise_rng(38, 0);
+    let spec = LogSpec {
+        rate: 100.0,
+        static_s: (0..38).map(|_| rng.random_range(10.5..13.5)).collect(),
+        move_s: (1.0, 3.0),
+        noise_g: 3e-3,
+        gyro_noise: Some(1e-3),
+    };
+    let gyro = GyroTruth {
+        model: GyroModel {
+            scale: Vector3::new(1.012, 0.985, 1.021),
+            bias: Vector3::new(0.012, -0.008, 0.004),
+            misalignment: Matrix3::new(1.0, 0.010, -0.006, 0.004, 1.0, 0.014, -0.012, 0.007, 1.0),
+        },
+        turn_axis: None,
+    };
+    let mut sim = simulate_imu_log(&c, &gyro, &spec, &mut rng);
+    let n = BENCHMARK_ROWS.min(sim.log.len());
+    sim.log.accel.truncate(n);
+    sim.log.lines.truncate(n);
+    if let Some(t) = &mut sim.log.t {
+        t.truncate(n);
+    }
+    if let Some(g) = &mut sim.log.gyro {
+        g.truncate(n);
+    }
+    sim
+}

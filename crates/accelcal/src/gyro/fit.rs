@@ -35,11 +35,16 @@ struct RotationProblem<'a> {
 
 impl RotationProblem<'_> {
     fn residuals_of(&self, m: &Matrix3<f64>) -> DVector<f64> {
+        use rayon::prelude::*;
+        let ups: Vec<Vector3<f64>> = self
+            .pairs
+            .par_iter()
+            .map(|pair| rotation(m, &pair.z).transpose() * pair.up_from)
+            .collect();
         let mut r = DVector::zeros(2 * self.pairs.len());
-        for (p, pair) in self.pairs.iter().enumerate() {
-            let up = rotation(m, &pair.z).transpose() * pair.up_from;
-            r[2 * p] = pair.basis[0].dot(&up) * pair.weight;
-            r[2 * p + 1] = pair.basis[1].dot(&up) * pair.weight;
+        for (p, (pair, up)) in self.pairs.iter().zip(&ups).enumerate() {
+            r[2 * p] = pair.basis[0].dot(up) * pair.weight;
+            r[2 * p + 1] = pair.basis[1].dot(up) * pair.weight;
         }
         r
     }
@@ -85,28 +90,63 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for RotationProblem<'_> {
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        Some(self.linearize()?.1)
+    }
+}
+
+/// One pair's rotation, residuals and Jacobian rows.
+type PairRows = (Matrix3<f64>, [f64; 2], [[f64; 9]; 2]);
+
+impl RotationProblem<'_> {
+    /// The rotation, residuals and Jacobian rows of `pair` at M, with dm = ∂vec(M)/∂θ.
+    fn pair_rows(pair: &Pair, m: &Matrix3<f64>, dm: &[[f64; 9]; 9]) -> PairRows {
+        let (c, g) = rotation_and_derivative(m, &pair.z);
+        let up = c.transpose() * pair.up_from;
+        // d(up) = [up×]·δφ, δφ = G·vec(δM).
+        let s = skew(&up);
+        let mut r = [0.0; 2];
+        let mut rows = [[0.0; 9]; 2];
+        for (row, e) in pair.basis.iter().enumerate() {
+            r[row] = e.dot(&up) * pair.weight;
+            let es = s.transpose() * e; // eᵀ·[up×] as a column
+            let mut dvec = [0.0; 9];
+            for (col, d) in dvec.iter_mut().enumerate() {
+                *d = (0..3).map(|a| es[a] * g[a][col]).sum();
+            }
+            for q in 0..9 {
+                let v: f64 = (0..9).map(|col| dvec[col] * dm[col][q]).sum();
+                rows[row][q] = v * pair.weight;
+            }
+        }
+        (c, r, rows)
+    }
+
+    /// Residuals, Jacobian and each pair's rotation at the current parameters, in one pass
+    /// over the samples (pairs in parallel; the result does not depend on the thread count).
+    fn linearize(&self) -> Option<(DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>)> {
+        use rayon::prelude::*;
         let e_inv = self.model.misalignment.try_inverse()?;
         let m = self.model.inverse_matrix()?;
         let dm = dm_dparams(&self.model, &e_inv, &m);
-        let mut jac = DMatrix::zeros(2 * self.pairs.len(), 9);
-        for (p, pair) in self.pairs.iter().enumerate() {
-            let (c, g) = rotation_and_derivative(&m, &pair.z);
-            let up = c.transpose() * pair.up_from;
-            // d(up) = [up×]·δφ, δφ = G·vec(δM).
-            let s = skew(&up);
-            for (row, e) in pair.basis.iter().enumerate() {
-                let es = s.transpose() * e; // eᵀ·[up×] as a column
-                let mut dvec = [0.0; 9];
-                for (col, d) in dvec.iter_mut().enumerate() {
-                    *d = (0..3).map(|a| es[a] * g[a][col]).sum();
-                }
+        let per_pair: Vec<PairRows> = self
+            .pairs
+            .par_iter()
+            .map(|pair| Self::pair_rows(pair, &m, &dm))
+            .collect();
+        let n = 2 * self.pairs.len();
+        let mut r = DVector::zeros(n);
+        let mut jac = DMatrix::zeros(n, 9);
+        let mut rotations = Vec::with_capacity(self.pairs.len());
+        for (p, (c, rp, rows)) in per_pair.into_iter().enumerate() {
+            for row in 0..2 {
+                r[2 * p + row] = rp[row];
                 for q in 0..9 {
-                    let v: f64 = (0..9).map(|col| dvec[col] * dm[col][q]).sum();
-                    jac[(2 * p + row, q)] = v * pair.weight;
+                    jac[(2 * p + row, q)] = rows[row][q];
                 }
             }
+            rotations.push(c);
         }
-        Some(jac)
+        Some((r, jac, rotations))
     }
 }
 
@@ -120,11 +160,17 @@ pub fn direction_errors(model: &GyroModel, rests: &[Rest], motions: &[Motion]) -
         .iter()
         .map(|mo| {
             let z = steps(mo, &model.bias);
-            let up = rotation(&m, &z).transpose() * rests[mo.from].up;
-            let cos = up.dot(&rests[mo.from + 1].up).clamp(-1.0, 1.0);
-            cos.acos().to_degrees()
+            angle_deg(
+                &(rotation(&m, &z).transpose() * rests[mo.from].up),
+                &rests[mo.from + 1].up,
+            )
         })
         .collect())
+}
+
+/// The angle between two unit vectors (deg), precise for small angles too.
+fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b)).to_degrees()
 }
 
 fn steps(mo: &Motion, bias: &Vector3<f64>) -> Vec<Vector3<f64>> {
@@ -153,8 +199,11 @@ pub struct RotationFit {
     pub model: GyroModel,
     /// 1σ of the nine parameters, in [`NAMES`] order.
     pub std: [f64; 9],
-    /// Σr²/(2·pairs − 9) of the weighted residuals (1 when the noise model holds).
+    /// Σr²/(2·pairs − 9) of the weighted residuals without the accelerometer's share (1 when
+    /// the noise model holds).
     pub s2: f64,
+    /// Each pair's direction error at the solution (deg).
+    pub after_deg: Vec<f64>,
     /// Residual evaluations LM made.
     pub evaluations: usize,
 }
@@ -338,11 +387,8 @@ pub fn fit_rotations(
             "the gyroscope fit ended on a singular or non-finite result".into(),
         ));
     }
-    let r = problem
-        .residuals()
-        .ok_or(Error::Computation("gyroscope residuals".into()))?;
-    let jac = problem
-        .jacobian()
+    let (r, jac, rotations) = problem
+        .linearize()
         .ok_or(Error::Computation("gyroscope Jacobian".into()))?;
     let free: Vec<usize> = (0..9).collect();
     let info = Information::new(&jac, &free);
@@ -354,8 +400,6 @@ pub fn fit_rotations(
     let dof = (r.len() - 9) as f64;
     let (mut s2, mut from_accel) = (r.norm_squared() / dof, None);
     if let Some(acc) = accel {
-        let m = model.inverse_matrix().expect("checked above");
-        let rotations: Vec<Matrix3<f64>> = pairs.iter().map(|p| rotation(&m, &p.z)).collect();
         let (cov, in_residuals) =
             accel_covariance(acc, &pairs, motions, rests, &rotations, &jac, &info.inverse)?;
         // The accelerometer's errors are in Σr² too: without their share, s² is the gyroscope
@@ -371,10 +415,16 @@ pub fn fit_rotations(
     for (k, s) in std.iter_mut().enumerate() {
         *s = cov[(k, k)].sqrt();
     }
+    let after_deg = motions
+        .iter()
+        .zip(&rotations)
+        .map(|(mo, c)| angle_deg(&(c.transpose() * rests[mo.from].up), &rests[mo.from + 1].up))
+        .collect();
     Ok(RotationFit {
         model,
         std,
         s2,
+        after_deg,
         evaluations: report.number_of_evaluations,
     })
 }

@@ -281,7 +281,7 @@ pub fn calibrate_gyro(
     let solved = fit::fit_rotations(&start, &rests, &motions, rate_var, accel_uncertainty)?;
     let before_model = GyroModel::ideal(k0);
     let before = fit::direction_errors(&before_model, &rests, &motions)?;
-    let after = fit::direction_errors(&solved.model, &rests, &motions)?;
+    let after = &solved.after_deg;
     let pairs: Vec<PairError> = motions
         .iter()
         .enumerate()

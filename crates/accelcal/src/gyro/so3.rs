@@ -97,9 +97,15 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 
 /// SO(3)'s right Jacobian: exp(φ + δ) = exp(φ)·exp(J_r(φ)·δ) to first order in δ.
 pub fn right_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
-    let (a, b) = jacobian_coefficients(phi.norm_squared());
-    let s = skew(phi);
-    Matrix3::identity() - s * a + s * s * b
+    let theta2 = phi.norm_squared();
+    let (a, b) = jacobian_coefficients(theta2);
+    // [φ×]² = φ·φᵀ − |φ|²·I.
+    let mut j = phi * phi.transpose() * b - skew(phi) * a;
+    let d = 1.0 - b * theta2;
+    j[(0, 0)] += d;
+    j[(1, 1)] += d;
+    j[(2, 2)] += d;
+    j
 }
 
 /// The rotation C = Π_k exp(M·z_k) of a motion whose steps are z_k = (raw_k − b)·dt_k.

@@ -1,0 +1,60 @@
+//! The gyroscope part of a 51 000-row, 38-rest log (issue 12: ≤ 10 ms; imu_tk's gyroscope
+//! step takes 0.6–0.7 s on such a log): the fit alone, and with the accelerometer covariance
+//! it carries into the 1σ. Detection and the accelerometer fit are done once, outside.
+
+use accelcal::coefficients::{COUNT, Coefficients, Model};
+use accelcal::detect::{DetectOptions, calibrate_log};
+use accelcal::gyro::{GyroOptions, accel_uncertainty, calibrate_gyro};
+use accelcal::model::Inverse;
+use accelcal::simulate_log::gyro_benchmark_log;
+use accelcal::strategy::direct::Units;
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let sim = gyro_benchmark_log();
+    let units = Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    };
+    let acc = calibrate_log(
+        &sim.log,
+        &DetectOptions::default(),
+        Model::Gauge9,
+        &Coefficients([0.0; COUNT]),
+        &units,
+    )
+    .unwrap();
+    let inv = Inverse::new(&acc.outcome.calibration.coefficients).unwrap();
+    let unc = accel_uncertainty(&acc.intervals, Model::Gauge9).unwrap();
+    let opts = GyroOptions::default();
+    let once = calibrate_gyro(&sim.log, &acc.intervals, &inv, Some(&unc), &opts).unwrap();
+    eprintln!(
+        "{} rows, {} rests, {} pairs; RMS direction error {:.3}° before, {:.4}° after",
+        sim.log.len(),
+        acc.intervals.len(),
+        once.calibration.fit.pairs,
+        once.calibration.fit.rms_direction_error_deg[0],
+        once.calibration.fit.rms_direction_error_deg[1]
+    );
+    c.bench_function("gyro fit, 51k rows / 38 rests", |b| {
+        b.iter(|| calibrate_gyro(black_box(&sim.log), &acc.intervals, &inv, None, &opts).unwrap())
+    });
+    c.bench_function(
+        "gyro fit + accelerometer covariance, 51k rows / 38 rests",
+        |b| {
+            b.iter(|| {
+                let unc = accel_uncertainty(&acc.intervals, Model::Gauge9).unwrap();
+                calibrate_gyro(black_box(&sim.log), &acc.intervals, &inv, Some(&unc), &opts)
+                    .unwrap()
+            })
+        },
+    );
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30);
+    targets = bench
+}
+criterion_main!(benches);
