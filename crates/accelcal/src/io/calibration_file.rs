@@ -1,16 +1,21 @@
-//! The calibration file (SPEC §9): versioned JSON with all 15 named coefficients.
+//! The calibration file (SPEC §9): versioned JSON with all 15 named coefficients and, from
+//! version 2 on, an optional `gyroscope` object (issue 12). Version 1 files still read.
 
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model, NAMES, index_of};
 use crate::error::{Error, Result};
+use crate::gyro::{Drift, GyroCalibration, GyroFitSummary, GyroModel, GyroStd};
+use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The `format` field's value.
 pub const FORMAT: &str = "accelcal-calibration";
-/// The version this code writes and reads.
-pub const VERSION: u64 = 1;
+/// The version this code writes (2 added the optional `gyroscope` object).
+pub const VERSION: u64 = 2;
+/// The versions this code reads.
+pub const READS: [u64; 2] = [1, 2];
 
 fn named<T: Into<Value> + Copy>(values: &[T; COUNT]) -> Value {
     let mut m = Map::new();
@@ -79,9 +84,12 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
     if field("format")?.as_str() != Some(FORMAT) {
         return Err(bad(format!("field 'format' is not \"{FORMAT}\"")));
     }
-    if field("version")?.as_u64() != Some(VERSION) {
+    if !field("version")?
+        .as_u64()
+        .is_some_and(|v| READS.contains(&v))
+    {
         return Err(bad(format!(
-            "field 'version' is {} but this accelcal reads version {VERSION}",
+            "field 'version' is {} but this accelcal reads versions 1 and {VERSION}",
             field("version")?
         )));
     }
@@ -157,6 +165,171 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
     })
 }
 
+/// The calibration with its gyroscope, when there is one, as the file's JSON value.
+pub fn to_json_with_gyro(c: &Calibration, gyro: Option<&GyroCalibration>) -> Value {
+    let mut v = to_json(c);
+    if let Some(g) = gyro {
+        v["gyroscope"] = gyro_to_json(g);
+    }
+    v
+}
+
+fn vector(v: &Vector3<f64>) -> Value {
+    json!([v.x, v.y, v.z])
+}
+
+fn matrix(m: &Matrix3<f64>) -> Value {
+    json!([
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
+    ])
+}
+
+/// The `gyroscope` object: unit, scale, bias, misalignment (rows of E), std, fit.
+pub fn gyro_to_json(g: &GyroCalibration) -> Value {
+    let drift = g.fit.drift.map(|d| {
+        json!({
+            "deg_per_h": vector(&d.deg_per_h),
+            "sigma_deg_per_h": vector(&d.sigma_deg_per_h),
+            "seconds": d.seconds,
+        })
+    });
+    json!({
+        "unit": g.unit,
+        "scale": vector(&g.model.scale),
+        "bias": vector(&g.model.bias),
+        "misalignment": matrix(&g.model.misalignment),
+        "std": {
+            "scale": vector(&g.std.scale),
+            "bias": vector(&g.std.bias),
+            "misalignment": matrix(&g.std.misalignment),
+        },
+        "fit": {
+            "method": g.fit.method,
+            "pairs": g.fit.pairs,
+            "rms_direction_error_deg": {
+                "before": g.fit.rms_direction_error_deg[0],
+                "after": g.fit.rms_direction_error_deg[1],
+            },
+            "drift": drift,
+        }
+    })
+}
+
+/// Reads the `gyroscope` object of calibration file `path`, None when it has none.
+pub fn read_gyroscope(path: &Path) -> Result<Option<GyroCalibration>> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    parse_calibration(&file, &text)?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| Error::File {
+        file: file.clone(),
+        message: format!("not valid JSON: {e}"),
+    })?;
+    parse_gyroscope(&file, &v)
+}
+
+/// Parses the `gyroscope` object of the calibration file `file` whose JSON is `v`.
+pub fn parse_gyroscope(file: &str, v: &Value) -> Result<Option<GyroCalibration>> {
+    let Some(g) = v.get("gyroscope") else {
+        return Ok(None);
+    };
+    let bad = |message: String| Error::File {
+        file: file.to_string(),
+        message,
+    };
+    let number = |x: &Value, name: &str| {
+        x.as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| bad(format!("field 'gyroscope.{name}' is not a finite number")))
+    };
+    let vec3 = |x: Option<&Value>, name: &str| -> Result<Vector3<f64>> {
+        let a = x
+            .and_then(Value::as_array)
+            .filter(|a| a.len() == 3)
+            .ok_or_else(|| {
+                bad(format!(
+                    "field 'gyroscope.{name}' must be a list of 3 numbers"
+                ))
+            })?;
+        Ok(Vector3::new(
+            number(&a[0], name)?,
+            number(&a[1], name)?,
+            number(&a[2], name)?,
+        ))
+    };
+    let mat3 = |x: Option<&Value>, name: &str| -> Result<Matrix3<f64>> {
+        let rows = x
+            .and_then(Value::as_array)
+            .filter(|a| a.len() == 3)
+            .ok_or_else(|| {
+                bad(format!(
+                    "field 'gyroscope.{name}' must be 3 rows of 3 numbers"
+                ))
+            })?;
+        let mut m = Matrix3::zeros();
+        for (r, row) in rows.iter().enumerate() {
+            m.set_row(r, &vec3(Some(row), name)?.transpose());
+        }
+        Ok(m)
+    };
+    let unit = g
+        .get("unit")
+        .and_then(Value::as_str)
+        .ok_or_else(|| bad("field 'gyroscope.unit' is missing or not a string".into()))?
+        .to_string();
+    let scale = vec3(g.get("scale"), "scale")?;
+    if scale.iter().any(|k| *k == 0.0) {
+        return Err(bad("field 'gyroscope.scale' has a zero scale factor".into()));
+    }
+    let misalignment = mat3(g.get("misalignment"), "misalignment")?;
+    if misalignment.diagonal() != Vector3::repeat(1.0) {
+        return Err(bad(
+            "field 'gyroscope.misalignment' must have a unit diagonal".into(),
+        ));
+    }
+    let model = GyroModel {
+        scale,
+        bias: vec3(g.get("bias"), "bias")?,
+        misalignment,
+    };
+    if model.inverse_matrix().is_none() {
+        return Err(bad("field 'gyroscope.misalignment' is singular".into()));
+    }
+    let s = g.get("std").unwrap_or(&Value::Null);
+    let std = GyroStd {
+        scale: vec3(s.get("scale"), "std.scale").unwrap_or_default(),
+        bias: vec3(s.get("bias"), "std.bias").unwrap_or_default(),
+        misalignment: mat3(s.get("misalignment"), "std.misalignment").unwrap_or_default(),
+    };
+    let f = g.get("fit").unwrap_or(&Value::Null);
+    let rms = &f["rms_direction_error_deg"];
+    let drift = f.get("drift").filter(|d| !d.is_null()).and_then(|d| {
+        Some(Drift {
+            deg_per_h: vec3(d.get("deg_per_h"), "fit.drift").ok()?,
+            sigma_deg_per_h: vec3(d.get("sigma_deg_per_h"), "fit.drift").ok()?,
+            seconds: d.get("seconds")?.as_f64()?,
+        })
+    });
+    Ok(Some(GyroCalibration {
+        unit,
+        model,
+        std,
+        fit: GyroFitSummary {
+            method: f["method"].as_str().unwrap_or("unknown").to_string(),
+            pairs: f["pairs"].as_u64().unwrap_or(0) as usize,
+            rms_direction_error_deg: [
+                rms["before"].as_f64().unwrap_or(0.0),
+                rms["after"].as_f64().unwrap_or(0.0),
+            ],
+            drift,
+        },
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,12 +398,61 @@ mod tests {
             .to_string();
         assert!(e.starts_with("c.json:1:"), "{e}");
         let mut v = to_json(&sample());
-        v["version"] = json!(2);
+        v["version"] = json!(3);
         assert!(
             parse_calibration("c.json", &v.to_string())
                 .unwrap_err()
                 .to_string()
                 .contains("version")
+        );
+    }
+
+    #[test]
+    fn the_gyroscope_object_reads_back_and_version_1_files_still_read() {
+        let c = sample();
+        let mut e = Matrix3::identity();
+        e[(0, 1)] = 1e-3;
+        e[(2, 1)] = -4e-3;
+        let g = GyroCalibration {
+            unit: "deg/s".into(),
+            model: GyroModel {
+                scale: Vector3::new(57.0, 57.5, 58.0),
+                bias: Vector3::new(0.5, -1.0, 0.25),
+                misalignment: e,
+            },
+            std: GyroStd {
+                scale: Vector3::repeat(0.01),
+                bias: Vector3::repeat(1e-3),
+                misalignment: Matrix3::repeat(1e-4) - Matrix3::identity() * 1e-4,
+            },
+            fit: GyroFitSummary {
+                method: "rotations".into(),
+                pairs: 21,
+                rms_direction_error_deg: [2.5, 0.05],
+                drift: Some(Drift {
+                    deg_per_h: Vector3::new(10.0, -3.0, 1.0),
+                    sigma_deg_per_h: Vector3::repeat(4.0),
+                    seconds: 150.0,
+                }),
+            },
+        };
+        let v = to_json_with_gyro(&c, Some(&g));
+        assert_eq!(v["version"], json!(2));
+        assert_eq!(v["gyroscope"]["misalignment"][2][1], json!(-4e-3));
+        let text = v.to_string();
+        assert_eq!(parse_calibration("c.json", &text).unwrap(), c);
+        let back = parse_gyroscope("c.json", &v).unwrap().unwrap();
+        assert_eq!(back, g);
+        let mut old = to_json(&c);
+        old["version"] = json!(1);
+        assert_eq!(parse_calibration("c.json", &old.to_string()).unwrap(), c);
+        assert_eq!(parse_gyroscope("c.json", &old).unwrap(), None);
+        let mut broken = v.clone();
+        broken["gyroscope"]["scale"] = json!([1.0, 2.0]);
+        let e = parse_gyroscope("c.json", &broken).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "c.json: field 'gyroscope.scale' must be a list of 3 numbers"
         );
     }
 }

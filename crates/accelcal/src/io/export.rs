@@ -145,6 +145,14 @@ pub fn to_imutk(cal: &Calibration) -> Result<Export> {
     let d = e_inv.diagonal();
     let t = e_inv * Matrix3::from_diagonal(&d.map(|v| 1.0 / v));
     let s = d.component_mul(&cal.coefficients.k().map(|k| cal.g_local / k));
+    Ok(Export {
+        text: imutk_layout(&t, &s, &b),
+        warnings,
+    })
+}
+
+/// imu_tk's `.calib` text: T (3 rows), a blank line, diag(s) (3 rows), a blank line, b.
+pub(crate) fn imutk_layout(t: &Matrix3<f64>, s: &Vector3<f64>, b: &Vector3<f64>) -> String {
     let mut out = String::new();
     for r in 0..3 {
         row(&mut out, &[t[(r, 0)], t[(r, 1)], t[(r, 2)]]);
@@ -160,18 +168,21 @@ pub fn to_imutk(cal: &Calibration) -> Result<Export> {
         row(&mut out, &[b[r]]);
     }
     out.push('\n');
-    Ok(Export {
-        text: out,
-        warnings,
-    })
+    out
 }
 
 /// LQ decomposition m = L·Q: L lower-triangular with positive diagonal, Q orthogonal.
-fn lq(m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+pub(crate) fn lq(m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
     let qr = m.transpose().qr();
     let (q, r) = (qr.q(), qr.r());
     let s = Matrix3::from_diagonal(&r.diagonal().map(|v| if v < 0.0 { -1.0 } else { 1.0 }));
     ((s * r).transpose(), (q * s).transpose())
+}
+
+/// The LQ factors of accelcal's M/g: Kalibr's lower-triangular M and the rotation Q from
+/// accelcal's calibrated frame to Kalibr's IMU frame.
+pub(crate) fn kalibr_frame(cal: &Calibration) -> (Matrix3<f64>, Matrix3<f64>) {
+    lq(&(cal.coefficients.linear_matrix() / cal.g_local))
 }
 
 /// The Kalibr `scale-misalignment` YAML of `cal`.
@@ -184,8 +195,7 @@ pub fn to_kalibr(cal: &Calibration) -> Result<Export> {
              in {unit} per m/s²"
         ));
     }
-    let m = cal.coefficients.linear_matrix() / cal.g_local;
-    let (l, q) = lq(&m);
+    let (l, q) = kalibr_frame(cal);
     let angle = Rotation3::from_matrix_unchecked(q).angle();
     let mut out = String::new();
     let _ = writeln!(
