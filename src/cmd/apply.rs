@@ -23,8 +23,9 @@ pub struct Args {
     /// Sampling rate in Hz of a log without a time column (then t is written from it).
     #[arg(long)]
     rate: Option<f64>,
-    /// The CSV file to write: INPUT's columns with ax, ay, az calibrated (m/s²) and every other
-    /// column (t, gyroscope, labels) passed through unchanged; t first when made from --rate.
+    /// The CSV file to write: INPUT's columns with ax, ay, az calibrated (m/s²), wx, wy, wz
+    /// calibrated (rad/s) when the calibration has a gyroscope, and every other column (t,
+    /// labels) passed through unchanged; t first when made from --rate.
     #[arg(long)]
     out: PathBuf,
     /// Replace OUT if it exists.
@@ -55,6 +56,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let [ax, ay, az] = accel;
     let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
+    if let Some(w) = super::gyro_fit::apply(&a.calibration, &log)? {
+        for (axis, name) in ["wx", "wy", "wz"].into_iter().enumerate() {
+            replaced.push((name, w.iter().map(|v| v[axis]).collect()));
+        }
+    }
     // A time column made from --rate goes first; a time column of the input passes through.
     if !table.has("t")
         && let Some(t) = &log.t

@@ -2,7 +2,8 @@
 
 use crate::output::{usage, warn, write_file};
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
-use accelcal::io::{read_positions, to_json};
+use accelcal::io::calibration_file::to_json_with_gyro;
+use accelcal::io::read_positions;
 use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
 use accelcal::strategy::four_phase::SwarmKind;
 use accelcal::strategy::swarm::{SwarmMethod, calibrate_swarm};
@@ -75,6 +76,9 @@ pub struct Args {
     /// Options for raw logs.
     #[command(flatten)]
     log: LogOptions,
+    /// Options for a log's gyroscope.
+    #[command(flatten)]
+    gyro: super::gyro_fit::GyroArgs,
 }
 
 /// Runs `accelcal calibrate`.
@@ -144,12 +148,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             cal.not_identifiable_names().join(", ")
         ));
     }
-    let text = serde_json::to_string_pretty(&to_json(cal))? + "\n";
+    let gyro = match &a.log.sections {
+        Some(column) => {
+            super::gyro_fit::ferraris(&a.gyro, &a.input, &a.log.log_format(), column, cal)?
+        }
+        None => None,
+    };
+    let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    let text = serde_json::to_string_pretty(&json)? + "\n";
     write_file(&a.out, &text, a.force)?;
     if a.json {
         print!("{text}");
     } else {
         print_summary(cal);
+        super::gyro_fit::print_summary(&gyro);
     }
     eprintln!("accelcal: calibration written to {}", a.out.display());
     Ok(())
@@ -324,6 +336,7 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
         ));
     }
     let log = accelcal::io::log::read_log(&a.input, &a.log.log_format())?;
+    let log = super::gyro_fit::with_gyro_log(log, &a.gyro, &a.log.log_format())?;
     let units = Units {
         output_unit: a.unit.clone(),
         g_local: a.g_local,
@@ -388,10 +401,13 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
             );
         }
     }
-    let text = serde_json::to_string_pretty(&to_json(cal))? + "\n";
+    let gyro = super::gyro_fit::fit(&a.gyro, &log, &got, model)?;
+    let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    let text = serde_json::to_string_pretty(&json)? + "\n";
     if let Some(plot) = &a.log.plot {
         let svg = super::plot_intervals::render(&got.intervals, &before, &after, units.g_local)?;
         write_file(plot, &svg, a.force)?;
+        super::gyro_fit::plot(&gyro, plot, a.force)?;
     }
     write_file(&a.out, &text, a.force)?;
     if a.json {
@@ -406,6 +422,7 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
             rms(&before),
             rms(&after)
         );
+        super::gyro_fit::print_summary(&gyro);
     }
     eprintln!("accelcal: calibration written to {}", a.out.display());
     Ok(())

@@ -51,6 +51,9 @@ pub struct Args {
     /// The file to write (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the calibration's gyroscope for imu_tk to this file (with --to imutk).
+    #[arg(long = "gyro-out")]
+    gyro_out: Option<std::path::PathBuf>,
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
@@ -62,7 +65,7 @@ pub struct Args {
 /// Runs `accelcal export`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cal = read_calibration(&a.calibration)?;
-    let export = match a.to {
+    let mut export = match a.to {
         Target::Imutk => to_imutk(&cal)?,
         Target::Kalibr => to_kalibr(&cal)?,
         Target::C => to_c_header(&cal)?,
@@ -70,6 +73,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Target::Ardupilot => to_ardupilot(&cal)?,
         Target::Fusion => to_fusion(&cal)?,
     };
+    let kalibr = a.to == Target::Kalibr;
+    let gyro_out = a.gyro_out.as_deref();
+    export.text += &super::gyro_fit::export(&a.calibration, &cal, kalibr, gyro_out, a.force)?;
     for w in &export.warnings {
         warn(w);
     }

@@ -3,6 +3,7 @@
 pub mod apply;
 pub mod calibrate;
 pub mod export;
+pub mod gyro_fit;
 pub mod navigate;
 pub mod noise;
 pub mod noise_plot;
