@@ -5,7 +5,7 @@ use crate::output::{usage, warn, write_file};
 use crate::plot::{Chart, Mark, Series, render_svg};
 use accelcal::Model;
 use accelcal::detect::LogCalibration;
-use accelcal::gyro::ferraris::calibrate_ferraris;
+use accelcal::gyro::ferraris::{TurnAxes, calibrate_ferraris};
 use accelcal::gyro::{
     GyroCalibration, GyroOptions, GyroOutcome, accel_uncertainty, calibrate_gyro,
 };
@@ -121,8 +121,8 @@ pub fn ferraris(
     }
     let labels = table.text(column)?;
     let inv = Inverse::new(&cal.coefficients)?;
-    let out =
-        calibrate_ferraris(&log, &labels, &inv, &g.gyro_unit).map_err(|e| with_hint(e.into()))?;
+    let out = calibrate_ferraris(&log, &labels, &inv, &g.gyro_unit, TurnAxes::Accelerometer)
+        .map_err(|e| with_hint(e.into()))?;
     for w in &out.warnings {
         warn(w);
     }

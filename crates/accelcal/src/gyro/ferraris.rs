@@ -18,6 +18,16 @@ use crate::sections::nominal_orientation;
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
+/// Where the turns' axes come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TurnAxes {
+    /// The calibrated accelerometer's mean direction during each turn (accelcal's default: E
+    /// is then relative to the accelerometer's frame, whatever the turn's tilt).
+    Accelerometer,
+    /// The nominal box axes x, y, z (imucal's assumption).
+    Nominal,
+}
+
 /// The label of the turn about `axis` (0, 1, 2).
 const TURNS: [&str; 3] = ["x_rot", "y_rot", "z_rot"];
 
@@ -32,12 +42,15 @@ fn indices(labels: &[&str], label: &str) -> Vec<usize> {
 }
 
 /// Calibrates the gyroscope of `log` from its labelled static sections (bias) and its three
-/// turn sections (scale and misalignment), with the accelerometer calibration `accel`.
+/// turn sections (scale and misalignment), with the accelerometer calibration `accel`. With
+/// three turns for nine coefficients the fit is exact: the direction error after it is zero
+/// by construction, and the 1σ come from the integrated white noise and the bias's 1σ.
 pub fn calibrate_ferraris(
     log: &Log,
     labels: &[&str],
     accel: &Inverse,
     unit: &str,
+    turn_axes: TurnAxes,
 ) -> Result<GyroOutcome> {
     let gyro = log.gyro.as_ref().ok_or_else(|| Error::File {
         file: log.file.clone(),
@@ -112,7 +125,10 @@ pub fn calibrate_ferraris(
             duration += dt;
             up += accel.apply(&log.accel[i])?;
         }
-        let mut n = up.normalize();
+        let mut n = match turn_axes {
+            TurnAxes::Accelerometer => up.normalize(),
+            TurnAxes::Nominal => Vector3::ith(c, 1.0),
+        };
         if n[c] < 0.0 {
             n = -n;
         }
