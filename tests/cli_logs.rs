@@ -72,10 +72,22 @@ fn mpu9150_log_calibrates_plots_applies_and_exports() {
     let o = run(&["apply", s(&cal), s(&log), "--rate", "100", "--out", s(&out)]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let applied = std::fs::read_to_string(&out).unwrap();
-    // The gyroscope columns pass through with their values.
+    // The log has a gyroscope, which the calibration now has too (issue 12): wx, wy, wz come
+    // out calibrated, ω = E⁻¹·((raw − b) ⊘ K), within 1e-3 rad/s of raw − b for this gyroscope.
     assert!(applied.starts_with("t,ax,ay,az,wx,wy,wz\n0,"));
-    let first = applied.lines().nth(1).unwrap();
-    assert!(first.ends_with(",0.03515,0.00213,0.04155"), "{first}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+    let first: Vec<f64> = applied
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    for (k, raw) in [0.03515, 0.00213, 0.04155].into_iter().enumerate() {
+        let b = file["gyroscope"]["bias"][k].as_f64().unwrap();
+        assert!((first[4 + k] - (raw - b)).abs() < 1e-3, "{first:?}");
+    }
     assert_eq!(applied.lines().count(), 15969 + 1);
 
     // export: imu_tk's 21 numbers, Kalibr's YAML.
