@@ -146,7 +146,7 @@ fn no_gyro_and_a_second_gyroscope_file() {
         .enumerate()
         .map(|(j, l)| {
             if j == 500 {
-                format!("5.001 0 0 0\n")
+                "5.001 0 0 0\n".to_string()
             } else {
                 format!("{l}\n")
             }

@@ -6,9 +6,7 @@ use crate::plot::{Chart, Mark, Series, render_svg};
 use accelcal::Model;
 use accelcal::detect::LogCalibration;
 use accelcal::gyro::ferraris::{TurnAxes, calibrate_ferraris};
-use accelcal::gyro::{
-    GyroCalibration, GyroOptions, GyroOutcome, accel_uncertainty, calibrate_gyro,
-};
+use accelcal::gyro::{GyroCalibration, GyroOptions, GyroOutcome, calibrate_gyro_after};
 use accelcal::io::log::{Log, LogFormat, read_log};
 use accelcal::model::Inverse;
 use nalgebra::Vector3;
@@ -91,10 +89,8 @@ pub fn fit(
     if log.gyro.is_none() {
         return Ok(None);
     }
-    let inv = Inverse::new(&got.outcome.calibration.coefficients)?;
-    let unc = accel_uncertainty(&got.intervals, model)?;
-    let out = calibrate_gyro(log, &got.intervals, &inv, Some(&unc), &options(g))
-        .map_err(|e| with_hint(e.into()))?;
+    let out =
+        calibrate_gyro_after(log, got, model, &options(g)).map_err(|e| with_hint(e.into()))?;
     for w in &out.warnings {
         warn(w);
     }
@@ -163,17 +159,7 @@ pub fn print_summary(out: &Option<GyroOutcome>) {
         );
     }
     if let Some(d) = &c.fit.drift {
-        println!(
-            "  bias drift first → last rest ({:.0} s): ({:+.1}, {:+.1}, {:+.1}) ± ({:.1}, {:.1}, \
-             {:.1}) °/h",
-            d.seconds,
-            d.deg_per_h.x,
-            d.deg_per_h.y,
-            d.deg_per_h.z,
-            d.sigma_deg_per_h.x,
-            d.sigma_deg_per_h.y,
-            d.sigma_deg_per_h.z
-        );
+        println!("  bias drift first → last rest: {}", d.describe());
     }
 }
 

@@ -4,7 +4,7 @@
 
 use accelcal::coefficients::{COUNT, Coefficients, Model};
 use accelcal::detect::{DetectOptions, calibrate_log};
-use accelcal::gyro::{GyroOptions, accel_uncertainty, calibrate_gyro};
+use accelcal::gyro::{GyroOptions, calibrate_gyro, calibrate_gyro_after};
 use accelcal::model::Inverse;
 use accelcal::simulate_log::gyro_benchmark_log;
 use accelcal::strategy::direct::Units;
@@ -26,9 +26,8 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let inv = Inverse::new(&acc.outcome.calibration.coefficients).unwrap();
-    let unc = accel_uncertainty(&acc.intervals, Model::Gauge9).unwrap();
     let opts = GyroOptions::default();
-    let once = calibrate_gyro(&sim.log, &acc.intervals, &inv, Some(&unc), &opts).unwrap();
+    let once = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, &opts).unwrap();
     eprintln!(
         "{} rows, {} rests, {} pairs; RMS direction error {:.3}° before, {:.4}° after",
         sim.log.len(),
@@ -44,9 +43,7 @@ fn bench(c: &mut Criterion) {
         "gyro fit + accelerometer covariance, 51k rows / 38 rests",
         |b| {
             b.iter(|| {
-                let unc = accel_uncertainty(&acc.intervals, Model::Gauge9).unwrap();
-                calibrate_gyro(black_box(&sim.log), &acc.intervals, &inv, Some(&unc), &opts)
-                    .unwrap()
+                calibrate_gyro_after(black_box(&sim.log), &acc, Model::Gauge9, &opts).unwrap()
             })
         },
     );

@@ -5,9 +5,8 @@
 use accelcal::Model;
 use accelcal::coefficients::{COUNT, Coefficients};
 use accelcal::detect::{DetectOptions, calibrate_log};
-use accelcal::gyro::{GyroOptions, accel_uncertainty, calibrate_gyro};
+use accelcal::gyro::{GyroOptions, calibrate_gyro_after};
 use accelcal::io::log::{LogFormat, read_log};
-use accelcal::model::Inverse;
 use accelcal::strategy::direct::Units;
 
 /// The authors' table: gyroscope s_x, s_y, s_z (%) and b_x, b_y, b_z (deg/s) per sensor.
@@ -43,30 +42,14 @@ fn five_mpu9150_gyroscopes_against_the_published_table() {
             &units,
         )
         .unwrap();
-        let inv = Inverse::new(&acc.outcome.calibration.coefficients).unwrap();
-        let unc = accel_uncertainty(&acc.intervals, Model::Gauge9).unwrap();
-        let out = calibrate_gyro(
-            &log,
-            &acc.intervals,
-            &inv,
-            Some(&unc),
-            &GyroOptions::default(),
-        )
-        .unwrap();
+        let out = calibrate_gyro_after(&log, &acc, Model::Gauge9, &GyroOptions::default()).unwrap();
         let c = &out.calibration;
         let [before, after] = c.fit.rms_direction_error_deg;
         let d = c.fit.drift.unwrap();
         println!(
-            "imu{i}: {} pairs, RMS direction error {before:.3}° → {after:.4}°; drift ({:+.0}, {:+.0}, \
-             {:+.0}) ± ({:.0}, {:.0}, {:.0}) °/h over {:.0} s",
+            "imu{i}: {} pairs, RMS direction error {before:.3}° → {after:.4}°; drift {}",
             c.fit.pairs,
-            d.deg_per_h.x,
-            d.deg_per_h.y,
-            d.deg_per_h.z,
-            d.sigma_deg_per_h.x,
-            d.sigma_deg_per_h.y,
-            d.sigma_deg_per_h.z,
-            d.seconds
+            d.describe()
         );
         assert!(c.fit.pairs >= 19);
         assert!(before > 3.0 && after < 0.12, "{before} {after}");

@@ -5,7 +5,7 @@
 use accelcal::coefficients::{COUNT, Coefficients, Model};
 use accelcal::detect::{DetectOptions, Interval, calibrate_log, mean_and_se};
 use accelcal::gyro::model::{E_CELLS, NAMES};
-use accelcal::gyro::{GyroModel, GyroOptions, GyroOutcome, accel_uncertainty, calibrate_gyro};
+use accelcal::gyro::{GyroModel, GyroOptions, GyroOutcome, calibrate_gyro, calibrate_gyro_after};
 use accelcal::model::Inverse;
 use accelcal::simulate::noise_rng;
 use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log};
@@ -103,15 +103,7 @@ fn run(
         &Coefficients([0.0; COUNT]),
         &units(),
     )?;
-    let inv = Inverse::new(&acc.outcome.calibration.coefficients)?;
-    let unc = accel_uncertainty(&acc.intervals, Model::Gauge9)?;
-    let out = calibrate_gyro(
-        &sim.log,
-        &acc.intervals,
-        &inv,
-        Some(&unc),
-        &GyroOptions::default(),
-    )?;
+    let out = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, &GyroOptions::default())?;
     Ok((truth.model, out))
 }
 

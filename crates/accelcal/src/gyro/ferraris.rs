@@ -7,8 +7,8 @@
 
 use super::model::{E_CELLS, GyroModel};
 use super::{
-    Drift, GyroCalibration, GyroFitSummary, GyroOutcome, GyroStd, PairError, drift, drift_warning,
-    motion::Rest, weighted_bias,
+    GyroCalibration, GyroFitSummary, GyroOutcome, GyroStd, PairError, checked_drift, motion::Rest,
+    weighted_bias,
 };
 use crate::detect::mean_and_se;
 use crate::error::{Error, Result};
@@ -174,13 +174,8 @@ pub fn calibrate_ferraris(
     let rms = |f: fn(&PairError) -> f64| {
         (pairs.iter().map(|p| f(p).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
     };
-    let drift: Option<Drift> = drift(&rests, &scale);
     let mut warnings = Vec::new();
-    if let Some(d) = &drift
-        && d.significant()
-    {
-        warnings.push(drift_warning(d));
-    }
+    let drift = checked_drift(&rests, &scale, &mut warnings);
     Ok(GyroOutcome {
         calibration: GyroCalibration {
             unit: unit.to_string(),

@@ -97,6 +97,9 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for RotationProblem<'_> {
 /// One pair's rotation, residuals and Jacobian rows.
 type PairRows = (Matrix3<f64>, [f64; 2], [[f64; 9]; 2]);
 
+/// All pairs' residuals, the Jacobian and each pair's rotation.
+type Linearization = (DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
+
 impl RotationProblem<'_> {
     /// The rotation, residuals and Jacobian rows of `pair` at M, with dm = ∂vec(M)/∂θ.
     fn pair_rows(pair: &Pair, m: &Matrix3<f64>, dm: &[[f64; 9]; 9]) -> PairRows {
@@ -123,7 +126,7 @@ impl RotationProblem<'_> {
 
     /// Residuals, Jacobian and each pair's rotation at the current parameters, in one pass
     /// over the samples (pairs in parallel; the result does not depend on the thread count).
-    fn linearize(&self) -> Option<(DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>)> {
+    fn linearize(&self) -> Option<Linearization> {
         use rayon::prelude::*;
         let e_inv = self.model.misalignment.try_inverse()?;
         let m = self.model.inverse_matrix()?;

@@ -53,6 +53,15 @@ pub struct Drift {
 }
 
 impl Drift {
+    /// "(+x, +y, +z) ± (a, b, c) °/h over N s", for people.
+    pub fn describe(&self) -> String {
+        let (d, s) = (&self.deg_per_h, &self.sigma_deg_per_h);
+        format!(
+            "({:+.1}, {:+.1}, {:+.1}) ± ({:.1}, {:.1}, {:.1}) °/h over {:.0} s",
+            d.x, d.y, d.z, s.x, s.y, s.z, self.seconds
+        )
+    }
+
     /// True when the change exceeds three of its σ on some axis.
     pub fn significant(&self) -> bool {
         (0..3).any(|i| self.deg_per_h[i].abs() > 3.0 * self.sigma_deg_per_h[i])
@@ -180,21 +189,23 @@ pub fn drift(rests: &[Rest], scale: &Vector3<f64>) -> Option<Drift> {
     })
 }
 
-/// The warning for a significant drift.
-pub fn drift_warning(d: &Drift) -> String {
-    format!(
-        "the gyroscope's bias changed by ({:+.1}, {:+.1}, {:+.1}) °/h (± {:.1}, {:.1}, {:.1}) \
-         between the first and the last rest, {:.0} s apart: a bias that moves during the log \
-         shows in the turns as scale and misalignment error; let the sensor warm up first or \
-         record a shorter log",
-        d.deg_per_h.x,
-        d.deg_per_h.y,
-        d.deg_per_h.z,
-        d.sigma_deg_per_h.x,
-        d.sigma_deg_per_h.y,
-        d.sigma_deg_per_h.z,
-        d.seconds
-    )
+/// The drift check of `rests` at scale `scale`, with a warning in `warnings` when the change
+/// is significant.
+pub fn checked_drift(
+    rests: &[Rest],
+    scale: &Vector3<f64>,
+    warnings: &mut Vec<String>,
+) -> Option<Drift> {
+    let d = drift(rests, scale)?;
+    if d.significant() {
+        warnings.push(format!(
+            "the gyroscope's bias changed by {} between the first and the last rest: a bias \
+             that moves during the log shows in the turns as scale and misalignment error; let \
+             the sensor warm up first or record a shorter log",
+            d.describe()
+        ));
+    }
+    Some(d)
 }
 
 /// The start scale (raw units per rad/s): the unit's, or, for a unit that does not say it, the
@@ -239,6 +250,20 @@ pub fn accel_uncertainty(intervals: &[Interval], model: crate::Model) -> Result<
         free: fit.info.free.clone(),
         covariance: &fit.info.inverse * fit.s2,
     })
+}
+
+/// Calibrates the gyroscope of `log` after its accelerometer's log calibration `acc` (fitted
+/// with `model`): the accelerometer's coefficients fix the frame and their covariance is
+/// carried into the gyroscope's 1σ.
+pub fn calibrate_gyro_after(
+    log: &Log,
+    acc: &crate::detect::LogCalibration,
+    model: crate::Model,
+    opts: &GyroOptions,
+) -> Result<GyroOutcome> {
+    let inv = Inverse::new(&acc.outcome.calibration.coefficients)?;
+    let unc = accel_uncertainty(&acc.intervals, model)?;
+    calibrate_gyro(log, &acc.intervals, &inv, Some(&unc), opts)
 }
 
 /// Calibrates the gyroscope of `log` from its static `intervals` (in time order) and the
@@ -292,12 +317,7 @@ pub fn calibrate_gyro(
             after_deg: after[p],
         })
         .collect();
-    let drift = drift(&rests, &solved.model.scale);
-    if let Some(d) = &drift
-        && d.significant()
-    {
-        warnings.push(drift_warning(d));
-    }
+    let drift = checked_drift(&rests, &solved.model.scale, &mut warnings);
     let mut misalignment = Matrix3::zeros();
     for (p, &(r, c)) in model::E_CELLS.iter().enumerate() {
         misalignment[(r, c)] = solved.std[3 + p];
@@ -314,7 +334,7 @@ pub fn calibrate_gyro(
             fit: GyroFitSummary {
                 method: "rotations".into(),
                 pairs: motions.len(),
-                rms_direction_error_deg: [rms(&before), rms(&after)],
+                rms_direction_error_deg: [rms(&before), rms(after)],
                 drift,
             },
         },

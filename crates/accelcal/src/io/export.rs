@@ -220,25 +220,31 @@ pub fn to_kalibr(cal: &Calibration) -> Result<Export> {
     let _ = writeln!(out, "imu0:");
     let _ = writeln!(out, "  model: scale-misalignment");
     let _ = writeln!(out, "  accelerometers:");
-    let _ = writeln!(out, "    M:");
-    for r in 0..3 {
-        let _ = writeln!(
-            out,
-            "    - [{:.17e}, {:.17e}, {:.17e}]",
-            l[(r, 0)],
-            l[(r, 1)],
-            l[(r, 2)]
-        );
-    }
-    let _ = writeln!(
-        out,
-        "  accelcal_bias: [{:.17e}, {:.17e}, {:.17e}]",
-        b.x, b.y, b.z
-    );
+    yaml_matrix(&mut out, "M", &l);
+    yaml_vector(&mut out, "accelcal_bias", &b);
     Ok(Export {
         text: out,
         warnings,
     })
+}
+
+/// `    NAME:` and the three rows of `m` as YAML lists, at Kalibr's indentation.
+pub(crate) fn yaml_matrix(out: &mut String, name: &str, m: &Matrix3<f64>) {
+    let _ = writeln!(out, "    {name}:");
+    for r in 0..3 {
+        let _ = writeln!(
+            out,
+            "    - [{:.17e}, {:.17e}, {:.17e}]",
+            m[(r, 0)],
+            m[(r, 1)],
+            m[(r, 2)]
+        );
+    }
+}
+
+/// `  NAME: [x, y, z]`.
+pub(crate) fn yaml_vector(out: &mut String, name: &str, v: &Vector3<f64>) {
+    let _ = writeln!(out, "  {name}: [{:.17e}, {:.17e}, {:.17e}]", v.x, v.y, v.z);
 }
 
 #[cfg(test)]

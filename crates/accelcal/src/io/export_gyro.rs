@@ -13,7 +13,7 @@
 //!   converted): LQ of diag(K)·E·Qᵀ gives M_g and C_gyro_i. Kalibr's g-sensitivity A is not
 //!   estimated by accelcal and written as zero; the bias is a prior, as for the accelerometer.
 
-use super::export::{Export, imutk_layout, kalibr_frame, lq};
+use super::export::{Export, imutk_layout, kalibr_frame, lq, yaml_matrix, yaml_vector};
 use crate::calibration::Calibration;
 use crate::error::{Error, Result};
 use crate::gyro::{GyroCalibration, unit_scale};
@@ -70,22 +70,9 @@ pub fn gyro_to_kalibr(cal: &Calibration, g: &GyroCalibration) -> Result<Export> 
     );
     let _ = writeln!(out, "  gyroscopes:");
     for (name, mat) in [("M", &l), ("A", &Matrix3::zeros()), ("C_gyro_i", &c)] {
-        let _ = writeln!(out, "    {name}:");
-        for r in 0..3 {
-            let _ = writeln!(
-                out,
-                "    - [{:.17e}, {:.17e}, {:.17e}]",
-                mat[(r, 0)],
-                mat[(r, 1)],
-                mat[(r, 2)]
-            );
-        }
+        yaml_matrix(&mut out, name, mat);
     }
-    let _ = writeln!(
-        out,
-        "  accelcal_gyro_bias: [{:.17e}, {:.17e}, {:.17e}]",
-        b.x, b.y, b.z
-    );
+    yaml_vector(&mut out, "accelcal_gyro_bias", &b);
     Ok(Export {
         text: out,
         warnings,
