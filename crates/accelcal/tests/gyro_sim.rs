@@ -140,6 +140,7 @@ fn label(k: usize) -> String {
 
 #[test]
 fn noise_free_logs_give_the_truth_to_1e_6() {
+    let mut worst: f64 = 0.0;
     for seed in 1..=3 {
         let (truth, out) = run(seed, 14, (0.0, 0.0), None).unwrap();
         let got = values(&out.calibration.model);
@@ -147,6 +148,7 @@ fn noise_free_logs_give_the_truth_to_1e_6() {
         for k in 0..12 {
             // Relative to the coefficient's scale: 1 for K, 1 rad for E, 1 rad/s for b.
             let err = (got[k] - want[k]).abs() / want[k].abs().max(1.0);
+            worst = worst.max(err);
             assert!(
                 err <= 1e-6,
                 "seed {seed} {}: {} vs {} ({err:.1e})",
@@ -158,6 +160,7 @@ fn noise_free_logs_give_the_truth_to_1e_6() {
         let [before, after] = out.calibration.fit.rms_direction_error_deg;
         assert!(before > 0.1 && after < 1e-4, "{before} {after}");
     }
+    println!("noise-free: largest relative error {worst:.1e}");
 }
 
 /// Typical MEMS noise: 3 mg per accelerometer sample, 1e-3 rad/s (0.057 °/s) per gyroscope
