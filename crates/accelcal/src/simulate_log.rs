@@ -227,7 +227,7 @@ pub fn benchmark_log_text() -> String {
 
 /// The gyroscope benchmark log: 51 000 rows at 100 Hz of a MEMS-like IMU (accelerometer as in
 /// [`benchmark_log_text`], in m/s²; gyroscope in rad/s with 1–2 % scale errors, misalignments
-/// up to 0.8°, 1e-3 rad/s noise), 38 rests of 10.5–13.5 s joined by 1–3 s turns. Deterministic.
+/// up to 0.8°, 1e-3 rad/s noise), 38 rests of 10.5–12.5 s (the last one cut at 51 000 rows) joined by 1–3 s turns. Deterministic.
 pub fn gyro_benchmark_log() -> SimulatedLog {
     use nalgebra::Matrix3;
     let mut c = Coefficients([0.0; crate::coefficients::COUNT]);
@@ -235,7 +235,16 @@ pub fn gyro_benchmark_log() -> SimulatedLog {
     let mut rng = crate::simulate::noise_rng(38, 0);
     let spec = LogSpec {
         rate: 100.0,
-        static_s: (0..38).map(|_| rng.random_range(10.5..13.5)).collect(),
+        // The last rest is long so that the cut at 51 000 rows leaves it whole enough.
+        static_s: (0..38)
+            .map(|i| {
+                if i == 37 {
+                    30.0
+                } else {
+                    rng.random_range(10.5..12.5)
+                }
+            })
+            .collect(),
         move_s: (1.0, 3.0),
         noise_g: 3e-3,
         gyro_noise: Some(1e-3),
