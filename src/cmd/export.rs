@@ -73,9 +73,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Target::Ardupilot => to_ardupilot(&cal)?,
         Target::Fusion => to_fusion(&cal)?,
     };
-    let kalibr = a.to == Target::Kalibr;
     let gyro_out = a.gyro_out.as_deref();
-    export.text += &super::gyro_fit::export(&a.calibration, &cal, kalibr, gyro_out, a.force)?;
+    export.text += &super::gyro_fit::export(&a.calibration, &cal, a.to.name(), gyro_out, a.force)?;
     for w in &export.warnings {
         warn(w);
     }

@@ -219,14 +219,21 @@ pub fn apply(calibration: &Path, log: &Log) -> anyhow::Result<Option<Vec<Vector3
 }
 
 /// `export --gyro-out FILE` (imu_tk) or the gyroscope block appended to Kalibr's YAML: the
-/// text to append to the accelerometer's export, if any.
+/// text to append to the accelerometer's export of target `to`, if any. The other targets
+/// hold the accelerometer only.
 pub fn export(
     calibration: &Path,
     cal: &accelcal::Calibration,
-    kalibr: bool,
+    to: &str,
     gyro_out: Option<&Path>,
     force: bool,
 ) -> anyhow::Result<String> {
+    if gyro_out.is_some() && to != "imutk" {
+        return usage(format!(
+            "--gyro-out is for --to imutk (Kalibr's YAML holds both sensors; --to {to} writes \
+             the accelerometer only)"
+        ));
+    }
     let gyro: Option<GyroCalibration> =
         accelcal::io::calibration_file::read_gyroscope(calibration)?;
     let Some(g) = gyro else {
@@ -238,20 +245,22 @@ pub fn export(
         }
         return Ok(String::new());
     };
-    if kalibr {
-        if gyro_out.is_some() {
-            return usage("--gyro-out is for --to imutk; Kalibr's YAML holds both sensors");
+    match (to, gyro_out) {
+        ("kalibr", _) => {
+            let e = accelcal::io::export_gyro::gyro_to_kalibr(cal, &g)?;
+            e.warnings.iter().for_each(|w| warn(w));
+            Ok(e.text)
         }
-        let e = accelcal::io::export_gyro::gyro_to_kalibr(cal, &g)?;
-        e.warnings.iter().for_each(|w| warn(w));
-        return Ok(e.text);
+        ("imutk", Some(path)) => {
+            let e = accelcal::io::export_gyro::gyro_to_imutk(&g)?;
+            write_file(path, &e.text, force)?;
+            eprintln!("accelcal: gyroscope exported to {}", path.display());
+            Ok(String::new())
+        }
+        ("imutk", None) => {
+            warn("the calibration has a gyroscope: give --gyro-out FILE to export it for imu_tk");
+            Ok(String::new())
+        }
+        _ => Ok(String::new()),
     }
-    if let Some(path) = gyro_out {
-        let e = accelcal::io::export_gyro::gyro_to_imutk(&g)?;
-        write_file(path, &e.text, force)?;
-        eprintln!("accelcal: gyroscope exported to {}", path.display());
-    } else {
-        warn("the calibration has a gyroscope: give --gyro-out FILE to export it for imu_tk");
-    }
-    Ok(String::new())
 }

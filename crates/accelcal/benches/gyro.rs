@@ -2,29 +2,15 @@
 //! step takes 0.6–0.7 s on such a log): the fit alone, and with the accelerometer covariance
 //! it carries into the 1σ. Detection and the accelerometer fit are done once, outside.
 
-use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::{DetectOptions, calibrate_log};
+use accelcal::Model;
 use accelcal::gyro::{GyroOptions, calibrate_gyro, calibrate_gyro_after};
 use accelcal::model::Inverse;
-use accelcal::simulate_log::gyro_benchmark_log;
-use accelcal::strategy::direct::Units;
+use accelcal::simulate_log::gyro_benchmark_calibration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let sim = gyro_benchmark_log();
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    };
-    let acc = calibrate_log(
-        &sim.log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &Coefficients([0.0; COUNT]),
-        &units,
-    )
-    .unwrap();
+    let (sim, acc) = gyro_benchmark_calibration();
     let inv = Inverse::new(&acc.outcome.calibration.coefficients).unwrap();
     let opts = GyroOptions::default();
     let once = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, &opts).unwrap();

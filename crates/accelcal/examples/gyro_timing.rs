@@ -2,12 +2,9 @@
 //! wall time per fit over 100 fits (CPU time is what a loaded shared machine does not distort).
 //! `cargo run --release -p accelcal --example gyro_timing`
 
-use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::{DetectOptions, calibrate_log};
 use accelcal::gyro::{GyroOptions, calibrate_gyro};
 use accelcal::model::Inverse;
-use accelcal::simulate_log::gyro_benchmark_log;
-use accelcal::strategy::direct::Units;
+use accelcal::simulate_log::gyro_benchmark_calibration;
 /// User + system CPU time of this process (s), from /proc/self/stat (Linux).
 fn cpu() -> f64 {
     let s = std::fs::read_to_string("/proc/self/stat").unwrap();
@@ -15,19 +12,7 @@ fn cpu() -> f64 {
     (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / 100.0
 }
 fn main() {
-    let sim = gyro_benchmark_log();
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    };
-    let acc = calibrate_log(
-        &sim.log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &Coefficients([0.0; COUNT]),
-        &units,
-    )
-    .unwrap();
+    let (sim, acc) = gyro_benchmark_calibration();
     let inv = Inverse::new(&acc.outcome.calibration.coefficients).unwrap();
     let opts = GyroOptions::default();
     let c0 = cpu();

@@ -269,3 +269,22 @@ pub fn gyro_benchmark_log() -> SimulatedLog {
     }
     sim
 }
+
+/// [`gyro_benchmark_log`] with its accelerometer calibrated (detection and the gauge9 fit, in
+/// m/s² with g = 9.81): what the gyroscope's benchmark and timing start from.
+pub fn gyro_benchmark_calibration() -> (SimulatedLog, crate::detect::LogCalibration) {
+    let sim = gyro_benchmark_log();
+    let units = crate::strategy::direct::Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    };
+    let acc = crate::detect::calibrate_log(
+        &sim.log,
+        &crate::detect::DetectOptions::default(),
+        crate::Model::Gauge9,
+        &Coefficients([0.0; crate::coefficients::COUNT]),
+        &units,
+    )
+    .expect("the benchmark log calibrates");
+    (sim, acc)
+}

@@ -52,10 +52,7 @@ pub fn calibrate_ferraris(
     unit: &str,
     turn_axes: TurnAxes,
 ) -> Result<GyroOutcome> {
-    let gyro = log.gyro.as_ref().ok_or_else(|| Error::File {
-        file: log.file.clone(),
-        message: "the log has no gyroscope columns wx, wy, wz".into(),
-    })?;
+    let gyro = super::gyro_of(log)?;
     let t = log.times()?;
     let dt_median = median_step(t);
     let mut order: Vec<&str> = Vec::new();

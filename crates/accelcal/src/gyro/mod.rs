@@ -208,6 +208,14 @@ pub fn checked_drift(
     Some(d)
 }
 
+/// The gyroscope readings of `log`, or the error naming the missing columns.
+pub fn gyro_of(log: &Log) -> Result<&[Vector3<f64>]> {
+    log.gyro.as_deref().ok_or_else(|| Error::File {
+        file: log.file.clone(),
+        message: "the log has no gyroscope columns wx, wy, wz".into(),
+    })
+}
+
 /// The start scale (raw units per rad/s): the unit's, or, for a unit that does not say it, the
 /// common scale of a log grid from 1e-3 to 1e6 that best predicts the turns.
 fn start_scale(unit: &str, bias: &Vector3<f64>, rests: &[Rest], motions: &[Motion]) -> f64 {
@@ -276,10 +284,7 @@ pub fn calibrate_gyro(
     accel_uncertainty: Option<&AccelUncertainty>,
     opts: &GyroOptions,
 ) -> Result<GyroOutcome> {
-    let gyro = log.gyro.as_ref().ok_or_else(|| Error::File {
-        file: log.file.clone(),
-        message: "the log has no gyroscope columns wx, wy, wz".into(),
-    })?;
+    let gyro = gyro_of(log)?;
     let t = log.times()?;
     if intervals.len() < 2 {
         return Err(Error::Data(
