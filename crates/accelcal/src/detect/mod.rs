@@ -19,6 +19,7 @@
 //! with the smallest normalized cost Σδ²/(m − p).
 
 pub mod choose;
+pub mod stillness;
 
 pub use choose::{KTrial, LogCalibration, calibrate_log};
 

@@ -1,0 +1,360 @@
+//! Absolute stillness: whether a stretch of a log is a sensor at rest, judged against the rest
+//! noise of the quietest part of the log and against limits in g, not only against the log's
+//! own typical activity.
+//!
+//! A relative test (ς below k times a percentile of the log's ς) calls the calmest stretch of
+//! any log static, even one that never rests. Three absolute tests close that hole:
+//! - the quietest part of the log must be quiet in g ([`StillnessOptions::noise_max_g`]): a
+//!   sensor at rest shows its noise, a held or vibrating one far more;
+//! - over a stretch, the mean specific force of every block (about 1 s) must stay where the
+//!   stretch's mean is, within its standard error or [`StillnessOptions::move_min_g`]: a turn,
+//!   however slow, moves gravity's direction;
+//! - with a gyroscope, the mean rotation rate of every block (after removing the rest bias)
+//!   must stay within [`StillnessOptions::gyro_k`] of the rest noise per sample.
+//!
+//! The numbers are chosen by measurement on the recordings in `data/` and on simulated logs;
+//! `docs/logs.md` lists them.
+
+use super::mean_and_se;
+use crate::error::{Error, Result};
+use crate::io::log::{Log, median_step};
+use nalgebra::Vector3;
+use std::ops::Range;
+
+/// The limits of the absolute stillness tests.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StillnessOptions {
+    /// Length of the blocks whose means are compared (s).
+    pub block_s: f64,
+    /// Total length of the quietest blocks that define the rest noise (s).
+    pub quiet_s: f64,
+    /// Largest per-axis standard deviation of the accelerometer at rest (g): the quietest part
+    /// of a log noisier than this is not a rest.
+    pub noise_max_g: f64,
+    /// A block mean may differ from its stretch's mean by this many standard errors …
+    pub move_se: f64,
+    /// … or by this much (g), whichever is larger (slow drift of a resting sensor's bias).
+    pub move_min_g: f64,
+    /// Largest mean rotation rate of a block, after removing the rest bias, in standard
+    /// deviations of the gyroscope's rest noise per sample.
+    pub gyro_k: f64,
+}
+
+impl Default for StillnessOptions {
+    fn default() -> Self {
+        StillnessOptions {
+            block_s: 1.0,
+            quiet_s: 5.0,
+            noise_max_g: NOISE_MAX_G,
+            move_se: MOVE_SE,
+            move_min_g: MOVE_MIN_G,
+            gyro_k: GYRO_K,
+        }
+    }
+}
+
+/// Rest noise above 0.02 g per axis is not a rest: the recordings in data/ show 2–6 mg at rest
+/// (docs/logs.md), a hand holding the sensor or a running machine 30 mg and more.
+pub const NOISE_MAX_G: f64 = 0.02;
+/// Block means of a rest agree with the rest's mean within a few standard errors; 6 is crossed
+/// by noise alone in fewer than 1 in 10⁸ blocks per axis.
+pub const MOVE_SE: f64 = 6.0;
+/// 3 mg (0.17°) of movement of the mean is tolerated whatever the standard errors: the bias of
+/// a MEMS accelerometer drifts by that much with temperature over a long rest.
+pub const MOVE_MIN_G: f64 = 3e-3;
+/// A rotation rate above 3 rest-noise standard deviations, held for a whole block, is a turn:
+/// bias changes between rests in the recordings stay under one.
+pub const GYRO_K: f64 = 3.0;
+
+/// The rest noise of a log, from its quietest part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RestNoise {
+    /// The raw magnitude of 1 g (median |N| over the quiet part, sensor units).
+    pub one_g: f64,
+    /// Per-axis standard deviation of the accelerometer at rest (sensor units).
+    pub accel_sd: Vector3<f64>,
+    /// Mean gyroscope reading at rest (its bias), when the log has a gyroscope.
+    pub gyro_bias: Option<Vector3<f64>>,
+    /// Per-axis standard deviation of the gyroscope at rest, when the log has one.
+    pub gyro_sd: Option<Vector3<f64>>,
+    /// The samples the rest noise was taken from (the quietest blocks, in time order).
+    pub blocks: Vec<Range<usize>>,
+}
+
+impl RestNoise {
+    /// The accelerometer's rest noise per axis in g.
+    pub fn accel_sd_g(&self) -> Vector3<f64> {
+        self.accel_sd / self.one_g
+    }
+}
+
+/// What the stillness test measured on a stretch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stillness {
+    /// Largest distance of a block mean from the stretch's mean (g).
+    pub move_g: f64,
+    /// The limit that distance was held to (g).
+    pub move_limit_g: f64,
+    /// Largest per-axis standard deviation of the accelerometer over the stretch (g).
+    pub noise_g: f64,
+    /// Largest mean rotation rate of a block after removing the rest bias, in rest-noise
+    /// standard deviations, when the log has a gyroscope.
+    pub gyro_rate: Option<f64>,
+}
+
+/// Samples per block of `opts.block_s` in `log` (at least 10).
+fn block_len(log: &Log, opts: &StillnessOptions) -> Result<usize> {
+    let t = log.times()?;
+    if t.len() < 2 {
+        return Err(Error::Data(format!("{}: too few samples", log.file)));
+    }
+    let dt = median_step(t);
+    Ok(((opts.block_s / dt).round() as usize).max(10))
+}
+
+/// Per-axis variance of `samples` (n − 1 in the denominator; zero below two samples).
+fn variance(samples: &[Vector3<f64>]) -> Vector3<f64> {
+    let (_, se) = mean_and_se(samples);
+    se.component_mul(&se) * samples.len() as f64
+}
+
+/// The rest noise of `log` from its quietest blocks (those of lowest accelerometer variance,
+/// `opts.quiet_s` seconds of them), or from the samples `rest` when the user says where the log
+/// rests (`--init-static`). A log whose quietest part is noisier than `opts.noise_max_g` has no
+/// rest: that is an error in words.
+pub fn rest_noise(
+    log: &Log,
+    rest: Option<Range<usize>>,
+    opts: &StillnessOptions,
+) -> Result<RestNoise> {
+    let t = log.times()?;
+    let len = block_len(log, opts)?;
+    let blocks: Vec<Range<usize>> = match rest {
+        Some(r) => {
+            if r.end > log.len() || r.len() < 2 {
+                return Err(Error::Data(format!(
+                    "{}: the initial rest is longer than the log or empty",
+                    log.file
+                )));
+            }
+            vec![r]
+        }
+        None => {
+            let n = log.len();
+            if n < len {
+                return Err(Error::Data(format!(
+                    "{}: the log lasts less than one block of {} s",
+                    log.file, opts.block_s
+                )));
+            }
+            let mut scored: Vec<(f64, Range<usize>)> = (0..n / len)
+                .map(|b| {
+                    let r = b * len..(b + 1) * len;
+                    (variance(&log.accel[r.clone()]).norm(), r)
+                })
+                .collect();
+            scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let want = ((opts.quiet_s / opts.block_s).ceil() as usize).clamp(1, scored.len());
+            let mut chosen: Vec<Range<usize>> =
+                scored.into_iter().take(want).map(|(_, r)| r).collect();
+            chosen.sort_by_key(|r| r.start);
+            chosen
+        }
+    };
+    let median = |mut v: Vec<f64>| {
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let per_axis = |samples: &[Vector3<f64>], blocks: &[Range<usize>]| {
+        let vars: Vec<Vector3<f64>> = blocks
+            .iter()
+            .map(|r| variance(&samples[r.clone()]))
+            .collect();
+        Vector3::from_fn(|axis, _| median(vars.iter().map(|v| v[axis]).collect()).sqrt())
+    };
+    let accel_sd = per_axis(&log.accel, &blocks);
+    let one_g = median(
+        blocks
+            .iter()
+            .flat_map(|r| log.accel[r.clone()].iter().map(|a| a.norm()))
+            .collect(),
+    );
+    if !(one_g > 0.0) {
+        return Err(Error::Data(format!(
+            "{}: the accelerometer reads zero in its quietest part: is it connected?",
+            log.file
+        )));
+    }
+    let (gyro_bias, gyro_sd) = match &log.gyro {
+        Some(g) => {
+            let count: usize = blocks.iter().map(|r| r.len()).sum();
+            let bias = blocks
+                .iter()
+                .flat_map(|r| g[r.clone()].iter())
+                .sum::<Vector3<f64>>()
+                / count as f64;
+            (Some(bias), Some(per_axis(g, &blocks)))
+        }
+        None => (None, None),
+    };
+    let noise = RestNoise {
+        one_g,
+        accel_sd,
+        gyro_bias,
+        gyro_sd,
+        blocks,
+    };
+    let worst = noise.accel_sd_g().max();
+    if worst > opts.noise_max_g {
+        let b = &noise.blocks;
+        let (from, to) = (t[b[0].start], t[b[b.len() - 1].end - 1]);
+        return Err(Error::Data(format!(
+            "{}: the sensor never rests: even the quietest part of the log ({from:.1}–{to:.1} s) \
+             moves by {:.3} g per axis (standard deviation), and a sensor at rest shows less \
+             than {} g. Record the log with the sensor put down and still in each pose for a \
+             few seconds (or give the initial rest with --init-static)",
+            log.file, worst, opts.noise_max_g
+        )));
+    }
+    Ok(noise)
+}
+
+/// Whether samples `range` of `log` are one static pose, by the three absolute tests of this
+/// module against `rest`. Not static is an error in words naming the time and what moved.
+pub fn check_static(
+    log: &Log,
+    range: Range<usize>,
+    rest: &RestNoise,
+    opts: &StillnessOptions,
+) -> Result<Stillness> {
+    let t = log.times()?;
+    if range.end > log.len() || range.len() < 4 {
+        return Err(Error::Data(format!(
+            "{}: a stretch of {} samples is too short to tell whether it is static",
+            log.file,
+            range.len()
+        )));
+    }
+    let len = block_len(log, opts)?.min(range.len() / 2);
+    let span = |r: &Range<usize>| format!("{:.2}–{:.2} s", t[r.start], t[r.end - 1]);
+    let accel = &log.accel[range.clone()];
+    let (mean, _) = mean_and_se(accel);
+    let noise_g = (variance(accel).map(f64::sqrt) / rest.one_g).max();
+    let blocks: Vec<Range<usize>> = (0..range.len() / len)
+        .map(|b| range.start + b * len..range.start + (b + 1) * len)
+        .collect();
+    let mut move_g: f64 = 0.0;
+    let mut move_limit_g = opts.move_min_g;
+    let mut worst_block = None;
+    for r in &blocks {
+        let (m, _) = mean_and_se(&log.accel[r.clone()]);
+        // The block's standard error from the rest noise, not from the block itself: a block
+        // that moves has a large spread of its own and would excuse itself.
+        let se_rest = rest.accel_sd.max() / (r.len() as f64).sqrt();
+        let limit = (opts.move_se * se_rest / rest.one_g).max(opts.move_min_g);
+        let d = (m - mean).norm() / rest.one_g;
+        if d / limit > move_g / move_limit_g {
+            move_g = d;
+            move_limit_g = limit;
+            worst_block = Some(r.clone());
+        }
+    }
+    let gyro_rate = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
+        (Some(g), Some(bias), Some(sd)) => {
+            let mut worst: f64 = 0.0;
+            let mut at = None;
+            for r in &blocks {
+                let (m, _) = mean_and_se(&g[r.clone()]);
+                let rate = (0..3)
+                    .map(|a| (m[a] - bias[a]).abs() / sd[a].max(f64::MIN_POSITIVE))
+                    .fold(0.0, f64::max);
+                if rate > worst {
+                    worst = rate;
+                    at = Some(r.clone());
+                }
+            }
+            if worst > opts.gyro_k {
+                return Err(Error::Data(format!(
+                    "{}: not static at {}: the gyroscope turns at {worst:.1} times its rest \
+                     noise (the limit is {})",
+                    log.file,
+                    span(at.as_ref().unwrap_or(&range)),
+                    opts.gyro_k
+                )));
+            }
+            Some(worst)
+        }
+        _ => None,
+    };
+    if move_g > move_limit_g {
+        return Err(Error::Data(format!(
+            "{}: not static at {}: the mean specific force moves by {:.4} g from the mean of \
+             {} (the limit is {:.4} g)",
+            log.file,
+            span(worst_block.as_ref().unwrap_or(&range)),
+            move_g,
+            span(&range),
+            move_limit_g
+        )));
+    }
+    if noise_g > opts.noise_max_g {
+        return Err(Error::Data(format!(
+            "{}: not static at {}: the accelerometer varies by {noise_g:.3} g per axis \
+             (standard deviation; at rest it is below {} g)",
+            log.file,
+            span(&range),
+            opts.noise_max_g
+        )));
+    }
+    Ok(Stillness {
+        move_g,
+        move_limit_g,
+        noise_g,
+        gyro_rate,
+    })
+}
+
+/// Whether the whole of `log` is one static pose (e.g. the long rest of a noise
+/// characterization), with the rest noise from its quietest part. Not static is an error in
+/// words that says when and what moved.
+pub fn check_log_static(log: &Log, opts: &StillnessOptions) -> Result<Stillness> {
+    let rest = rest_noise(log, None, opts)?;
+    check_static(log, 0..log.len(), &rest, opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coefficients::Coefficients;
+    use crate::simulate::noise_rng;
+    use crate::simulate_log::{LogSpec, simulate_log};
+
+    fn log(static_s: Vec<f64>) -> Log {
+        let spec = LogSpec {
+            rate: 100.0,
+            static_s,
+            move_s: (1.0, 2.0),
+            noise_g: 5e-3,
+            gyro_noise: Some(5e-3),
+        };
+        simulate_log(&Coefficients::ideal(9.81), &spec, &mut noise_rng(3, 0)).log
+    }
+
+    #[test]
+    fn a_rest_is_static_and_a_turn_is_not() {
+        let still = log(vec![60.0]);
+        let s = check_log_static(&still, &StillnessOptions::default()).unwrap();
+        assert!(s.move_g < s.move_limit_g && s.gyro_rate.unwrap() < GYRO_K, "{s:?}");
+        let rest = rest_noise(&still, None, &StillnessOptions::default()).unwrap();
+        assert!((rest.accel_sd_g().max() - 5e-3).abs() < 5e-4, "{rest:?}");
+        let turned = log(vec![20.0, 20.0]);
+        let e = check_log_static(&turned, &StillnessOptions::default()).unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains("not static at") && e.contains("gyroscope"), "{e}");
+        // Without the gyroscope the moving mean gives it away.
+        let mut blind = turned.clone();
+        blind.gyro = None;
+        let e = check_log_static(&blind, &StillnessOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("mean specific force moves"), "{e}");
+    }
+}
