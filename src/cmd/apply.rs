@@ -40,6 +40,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         format: Some(a.format),
         columns: a.columns.clone(),
         rate: a.rate,
+        ..LogFormat::default()
     };
     let mut table = Table::read(&a.input, a.format)?;
     let log = log_from_table(&mut table, &how)?;
@@ -48,7 +49,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for (j, n) in log.accel.iter().enumerate() {
         let a_ms2 = inv
             .apply(n)
-            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", log.file, log.lines[j]))?
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", log.file, log.lines.get(j)))?
             * cal.g_local;
         for axis in 0..3 {
             accel[axis].push(a_ms2[axis]);

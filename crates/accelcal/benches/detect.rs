@@ -1,5 +1,6 @@
-//! Detection + fit of a 51 000-row, 100 Hz log (issue 7's benchmark), and the reading of its
-//! `t ax ay az` text, so that the process time of `accelcal calibrate` can be split.
+//! Detection + fit of a 51 000-row, 100 Hz log (issue 7's benchmark), and the parsing of its
+//! `t ax ay az` text in memory, so that the process time of `accelcal calibrate` can be split
+//! (benches/read.rs reads it from files).
 
 use accelcal::coefficients::{COUNT, Coefficients, Model};
 use accelcal::detect::{DetectOptions, calibrate_log};

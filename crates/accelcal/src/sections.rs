@@ -106,7 +106,7 @@ mod tests {
             timed: false,
             accel,
             gyro: None,
-            lines: vec![2, 3, 4, 5],
+            lines: (2..=5).collect(),
         };
         let p = positions_from_sections(&log, &["x_p", "x_p", "x_rot", "z_a"], 1).unwrap();
         assert_eq!(p.len(), 2);

@@ -183,7 +183,7 @@ fn simulate(
         }
         q = next;
     }
-    let lines = (1..=t.len()).collect();
+    let lines = crate::io::table::LineNumbers::consecutive(1, t.len());
     SimulatedLog {
         log: Log {
             file: "simulated log".into(),

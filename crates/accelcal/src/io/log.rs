@@ -1,27 +1,50 @@
 //! Raw logs (SPEC §6.3, §9): a time series of raw accelerometer readings, optionally with a
-//! gyroscope, read from CSV with a header or from whitespace-separated text without one.
+//! gyroscope, read from CSV or whitespace-separated text, with or without a header, after any
+//! lines of metadata.
 //!
-//! Column names are `t` (s), `ax, ay, az` (raw sensor units) and optionally `wx, wy, wz` (any
-//! angular-rate unit: only its variance is used). `--columns` names the columns in order
-//! (`-` skips one); without it a headerless file is read by its width: 3 = `ax ay az`,
-//! 4 = imu_tk's `t ax ay az`, 6 = `ax ay az wx wy wz`, 7 = `t ax ay az wx wy wz`.
+//! Column names are matched without regard to case, with the usual aliases: time `t` (s) —
+//! also `time`, `timestamp`; accelerometer `ax, ay, az` (raw sensor units) — also `acc_x`,
+//! `accx`, `accel_x`, …; gyroscope `wx, wy, wz` (any angular-rate unit: only its noise is
+//! used) — also `gx`, `gyro_x`, `gyr_x`, …. `--columns` names the columns in order (`-` skips
+//! one); without it a headerless file is read by its width: 3 = `ax ay az`, 4 = imu_tk's
+//! `t ax ay az`, 6 = `ax ay az wx wy wz`, 7 = `t ax ay az wx wy wz`.
+//!
+//! [`read_log`] streams the file straight into the log's vectors: a 7-column log costs its
+//! 56 bytes of numbers per sample and nothing per line of text.
 
-use super::table::{Format, Table};
+use super::table::{
+    LineNumbers, Preamble, ReadOptions, Rows, Table, bad_cell, find_in, open, parse_number, scan,
+    shown,
+};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use std::path::Path;
+
+pub use super::table::Format;
 
 /// How to read a log: the layout, the column names and the sampling rate when the log has no
 /// time column.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LogFormat {
-    /// The layout of the file (CSV with a header, whitespace text without one, or a guess).
+    /// The layout of the file (CSV, whitespace text, or a guess).
     pub format: Option<Format>,
     /// Names for the columns in order; `-` skips one. Empty: the header's names, or the
     /// defaults for the width of a headerless file.
     pub columns: Vec<String>,
     /// Sampling rate (Hz) when there is no time column.
     pub rate: Option<f64>,
+    /// Lines to skip before the table; None finds the table after any metadata lines.
+    pub skip_rows: Option<usize>,
+}
+
+impl LogFormat {
+    /// The table-reading part of these options.
+    pub fn read_options(&self) -> ReadOptions {
+        ReadOptions {
+            format: self.format,
+            skip_rows: self.skip_rows,
+        }
+    }
 }
 
 /// A raw log: sample times and raw readings.
@@ -32,14 +55,14 @@ pub struct Log {
     /// Sample times (s), strictly increasing; None when the log has neither a time column nor
     /// a given rate.
     pub t: Option<Vec<f64>>,
-    /// True when the times come from a `t` column (false when they come from `--rate`).
+    /// True when the times come from a time column (false when they come from `--rate`).
     pub timed: bool,
     /// Raw accelerometer readings N (sensor units).
     pub accel: Vec<Vector3<f64>>,
     /// Raw gyroscope readings (any unit), when the log has `wx, wy, wz`.
     pub gyro: Option<Vec<Vector3<f64>>>,
-    /// The line in the file of each sample, for messages.
-    pub lines: Vec<usize>,
+    /// The line in the file of each sample, for messages (`lines.get(j)`).
+    pub lines: LineNumbers,
 }
 
 impl Log {
@@ -64,6 +87,83 @@ impl Log {
     }
 }
 
+/// Names of the time column.
+pub const TIME_NAMES: &[&str] = &["t", "time", "timestamp", "time_s", "t_s", "seconds", "sec"];
+
+/// Names of the accelerometer columns, per axis (the first is the canonical one).
+pub const ACCEL_NAMES: [&[&str]; 3] = [
+    &[
+        "ax",
+        "acc_x",
+        "accx",
+        "accel_x",
+        "accelx",
+        "a_x",
+        "acceleration_x",
+        "accelerometer_x",
+    ],
+    &[
+        "ay",
+        "acc_y",
+        "accy",
+        "accel_y",
+        "accely",
+        "a_y",
+        "acceleration_y",
+        "accelerometer_y",
+    ],
+    &[
+        "az",
+        "acc_z",
+        "accz",
+        "accel_z",
+        "accelz",
+        "a_z",
+        "acceleration_z",
+        "accelerometer_z",
+    ],
+];
+
+/// Names of the gyroscope columns, per axis (the first is the canonical one).
+pub const GYRO_NAMES: [&[&str]; 3] = [
+    &[
+        "wx",
+        "gx",
+        "gyro_x",
+        "gyr_x",
+        "gyrx",
+        "gyrox",
+        "w_x",
+        "g_x",
+        "gyroscope_x",
+        "omega_x",
+    ],
+    &[
+        "wy",
+        "gy",
+        "gyro_y",
+        "gyr_y",
+        "gyry",
+        "gyroy",
+        "w_y",
+        "g_y",
+        "gyroscope_y",
+        "omega_y",
+    ],
+    &[
+        "wz",
+        "gz",
+        "gyro_z",
+        "gyr_z",
+        "gyrz",
+        "gyroz",
+        "w_z",
+        "g_z",
+        "gyroscope_z",
+        "omega_z",
+    ],
+];
+
 /// Default names of a headerless file's columns, by its width.
 pub fn default_columns(width: usize) -> Option<&'static [&'static str]> {
     match width {
@@ -75,57 +175,231 @@ pub fn default_columns(width: usize) -> Option<&'static [&'static str]> {
     }
 }
 
+/// Which columns hold what.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Roles {
+    /// The time column.
+    pub t: Option<usize>,
+    /// The accelerometer columns x, y, z.
+    pub accel: [usize; 3],
+    /// The gyroscope columns x, y, z.
+    pub gyro: Option<[usize; 3]>,
+}
+
+/// Renames `columns` as `how` says (or by the width of a headerless file).
+pub fn name_columns(
+    file: &str,
+    columns: &mut [String],
+    has_header: bool,
+    how: &LogFormat,
+) -> Result<()> {
+    let names: Vec<String> = if !how.columns.is_empty() {
+        if how.columns.len() > columns.len() {
+            return Err(Error::File {
+                file: file.to_string(),
+                message: format!(
+                    "--columns names {} columns but the file has {}",
+                    how.columns.len(),
+                    columns.len()
+                ),
+            });
+        }
+        how.columns.clone()
+    } else if !has_header {
+        default_columns(columns.len())
+            .ok_or_else(|| Error::File {
+                file: file.to_string(),
+                message: format!(
+                    "{} columns without a header: name them with --columns (e.g. t,ax,ay,az)",
+                    columns.len()
+                ),
+            })?
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    } else {
+        return Ok(());
+    };
+    for (col, name) in columns.iter_mut().zip(names) {
+        *col = if name == "-" { String::new() } else { name };
+    }
+    Ok(())
+}
+
+/// Finds the time, accelerometer and gyroscope columns among `columns` (named already).
+pub fn find_roles(file: &str, columns: &[String]) -> Result<Roles> {
+    let group = |names: [&[&str]; 3]| -> Result<Option<[usize; 3]>> {
+        let found = [
+            find_in(file, columns, names[0])?,
+            find_in(file, columns, names[1])?,
+            find_in(file, columns, names[2])?,
+        ];
+        match found {
+            [None, None, None] => Ok(None),
+            [Some(x), Some(y), Some(z)] => Ok(Some([x, y, z])),
+            _ => Err(Error::File {
+                file: file.to_string(),
+                message: format!(
+                    "columns {}, {}, {} go together: missing {} (columns: {})",
+                    names[0][0],
+                    names[1][0],
+                    names[2][0],
+                    (0..3)
+                        .filter(|&k| found[k].is_none())
+                        .map(|k| names[k][0])
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    listed(columns)
+                ),
+            }),
+        }
+    };
+    let accel = group(ACCEL_NAMES)?.ok_or_else(|| Error::File {
+        file: file.to_string(),
+        message: format!(
+            "a log needs the accelerometer columns ax, ay, az (or acc_x, accel_x, …; name them \
+             with --columns); the file has {}",
+            listed(columns)
+        ),
+    })?;
+    Ok(Roles {
+        t: find_in(file, columns, TIME_NAMES)?,
+        accel,
+        gyro: group(GYRO_NAMES)?,
+    })
+}
+
+/// The named columns, cut to a readable length, for a message.
+fn listed(columns: &[String]) -> String {
+    let named: Vec<String> = columns
+        .iter()
+        .filter(|c| !c.is_empty())
+        .map(|c| shown(c))
+        .collect();
+    if named.is_empty() {
+        "no named columns".into()
+    } else {
+        named.join(", ")
+    }
+}
+
+/// The log being read, row by row.
+struct LogRows<'a> {
+    how: &'a LogFormat,
+    columns: Vec<String>,
+    roles: Option<Roles>,
+    t: Vec<f64>,
+    accel: Vec<Vector3<f64>>,
+    gyro: Vec<Vector3<f64>>,
+    lines: LineNumbers,
+}
+
+impl Rows for LogRows<'_> {
+    fn header(&mut self, file: &str, mut columns: Vec<String>, has_header: bool) -> Result<bool> {
+        name_columns(file, &mut columns, has_header, self.how)?;
+        self.roles = Some(find_roles(file, &columns)?);
+        self.columns = columns;
+        Ok(true)
+    }
+
+    fn row(&mut self, file: &str, line: usize, cells: &[&str]) -> Result<()> {
+        let Some(roles) = &self.roles else {
+            return Ok(());
+        };
+        let get = |col: usize| -> Result<f64> {
+            match parse_number(cells[col]) {
+                Some(v) if v.is_finite() => Ok(v),
+                _ => Err(bad_cell(file, line, &self.columns[col], cells[col])),
+            }
+        };
+        let v3 = |c: [usize; 3]| -> Result<Vector3<f64>> {
+            Ok(Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?))
+        };
+        if let Some(c) = roles.t {
+            self.t.push(get(c)?);
+        }
+        self.accel.push(v3(roles.accel)?);
+        if let Some(g) = roles.gyro {
+            self.gyro.push(v3(g)?);
+        }
+        self.lines.push(line);
+        Ok(())
+    }
+}
+
 /// Reads the log `path`.
 pub fn read_log(path: &Path, how: &LogFormat) -> Result<Log> {
-    let mut table = Table::read(path, how.format.unwrap_or(Format::Auto))?;
-    log_from_table(&mut table, how)
+    read_log_noted(path, how).map(|(log, _)| log)
+}
+
+/// Reads the log `path`, with what was skipped before its table.
+pub fn read_log_noted(path: &Path, how: &LogFormat) -> Result<(Log, Preamble)> {
+    let file = path.display().to_string();
+    let mut rows = LogRows {
+        how,
+        columns: Vec::new(),
+        roles: None,
+        t: Vec::new(),
+        accel: Vec::new(),
+        gyro: Vec::new(),
+        lines: LineNumbers::default(),
+    };
+    let preamble = scan(&file, open(path)?, &how.read_options(), &mut rows)?;
+    let roles = rows
+        .roles
+        .clone()
+        .expect("the scanner reads the header before the rows");
+    let log = assemble(
+        &file,
+        roles.t.map(|_| rows.t),
+        rows.accel,
+        roles.gyro.map(|_| rows.gyro),
+        rows.lines,
+        how.rate,
+    )?;
+    Ok((log, preamble))
 }
 
 /// Names the columns of `table` as `how` says and extracts the log. The table keeps the new
 /// names, so that callers can read further columns (e.g. section labels) by them.
 pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
-    let headerless = table.columns.iter().all(|c| c.parse::<usize>().is_ok());
-    if !how.columns.is_empty() {
-        table.rename(&how.columns)?;
-    } else if headerless {
-        let names = default_columns(table.columns.len()).ok_or_else(|| Error::File {
-            file: table.file.clone(),
-            message: format!(
-                "{} columns without a header: name them with --columns (e.g. t,ax,ay,az)",
-                table.columns.len()
-            ),
-        })?;
-        table.rename(&names.iter().map(|s| s.to_string()).collect::<Vec<_>>())?;
-    }
-    if table.is_empty() {
+    let mut columns = table.columns.clone();
+    name_columns(&table.file, &mut columns, table.has_header, how)?;
+    table.columns = columns;
+    let roles = find_roles(&table.file, &table.columns)?;
+    let t = roles.t.map(|c| table.numeric_at(c)).transpose()?;
+    let accel = table.vectors_at(roles.accel)?;
+    let gyro = roles.gyro.map(|g| table.vectors_at(g)).transpose()?;
+    assemble(&table.file, t, accel, gyro, table.lines().clone(), how.rate)
+}
+
+/// The log from its columns: times from the time column or the rate (not both), checked.
+fn assemble(
+    file: &str,
+    t: Option<Vec<f64>>,
+    accel: Vec<Vector3<f64>>,
+    gyro: Option<Vec<Vector3<f64>>>,
+    lines: LineNumbers,
+    rate: Option<f64>,
+) -> Result<Log> {
+    if accel.is_empty() {
         return Err(Error::File {
-            file: table.file.clone(),
+            file: file.to_string(),
             message: "the log has no samples".into(),
         });
     }
-    let accel = table
-        .vectors(["ax", "ay", "az"])?
-        .ok_or_else(|| Error::File {
-            file: table.file.clone(),
-            message: "a log needs the accelerometer columns ax, ay, az (name them with --columns)"
-                .into(),
-        })?;
-    let gyro = table.vectors(["wx", "wy", "wz"])?;
-    let lines: Vec<usize> = (0..table.len()).map(|r| table.line(r)).collect();
-    let (t, timed) = match (table.has("t"), how.rate) {
-        (true, Some(_)) => {
+    let (t, timed) = match (t, rate) {
+        (Some(_), Some(_)) => {
             return Err(Error::File {
-                file: table.file.clone(),
-                message: "the log has a time column 't' and --rate was given: use one of them"
-                    .into(),
+                file: file.to_string(),
+                message: "the log has a time column and --rate was given: use one of them".into(),
             });
         }
-        (true, None) => {
-            let t = table.numeric("t")?;
-            check_times(table, &t)?;
+        (Some(t), None) => {
+            check_times(file, &lines, &t)?;
             (Some(t), true)
         }
-        (false, Some(rate)) => {
+        (None, Some(rate)) => {
             if !(rate > 0.0) || !rate.is_finite() {
                 return Err(Error::Data(format!(
                     "--rate must be a positive number of Hz, not {rate}"
@@ -136,10 +410,10 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
                 false,
             )
         }
-        (false, None) => (None, false),
+        (None, None) => (None, false),
     };
     Ok(Log {
-        file: table.file.clone(),
+        file: file.to_string(),
         t,
         timed,
         accel,
@@ -150,12 +424,12 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
 
 /// Times must increase strictly (a repeated or backward stamp is a broken log, not a gap), and
 /// their median step must look like seconds.
-fn check_times(table: &Table, t: &[f64]) -> Result<()> {
+fn check_times(file: &str, lines: &LineNumbers, t: &[f64]) -> Result<()> {
     for j in 1..t.len() {
         if t[j] <= t[j - 1] {
             return Err(Error::Input {
-                file: table.file.clone(),
-                line: table.line(j),
+                file: file.to_string(),
+                line: lines.get(j),
                 column: "t".into(),
                 message: format!(
                     "time {} does not increase (previous sample: {})",
@@ -172,9 +446,9 @@ fn check_times(table: &Table, t: &[f64]) -> Result<()> {
         // wrong by 1000×.
         if !(1e-5..=10.0).contains(&dt) {
             return Err(Error::File {
-                file: table.file.clone(),
+                file: file.to_string(),
                 message: format!(
-                    "the median time step of column 't' is {dt} — the times must be in \
+                    "the median time step of the time column is {dt} — the times must be in \
                      seconds"
                 ),
             });
@@ -183,9 +457,11 @@ fn check_times(table: &Table, t: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Median of the time steps of `t` (s); needs at least two samples.
+/// Median of the time steps of `t` (s); needs at least two samples. Computed on a sample of
+/// at most 100 001 steps, so that it costs nothing extra per sample on long logs.
 pub fn median_step(t: &[f64]) -> f64 {
-    let mut dt: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let stride = (t.len() / 100_000).max(1);
+    let mut dt: Vec<f64> = t.windows(2).step_by(stride).map(|w| w[1] - w[0]).collect();
     let mid = dt.len() / 2;
     *dt.select_nth_unstable_by(mid, f64::total_cmp).1
 }
@@ -230,7 +506,7 @@ mod tests {
         };
         let log = parse("9 0.5 1 2 3\n9 0.6 4 5 6\n", &how).unwrap();
         assert_eq!(log.t, Some(vec![0.5, 0.6]));
-        assert_eq!(log.lines, vec![1, 2]);
+        assert_eq!((log.lines.get(0), log.lines.get(1)), (1, 2));
     }
 
     #[test]
@@ -258,5 +534,66 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("l.txt:3: column 'ay'"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod reading {
+    use super::*;
+
+    fn read(text: &str, how: &LogFormat) -> Result<(Log, Preamble)> {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("l.csv");
+        std::fs::write(&p, text).unwrap();
+        read_log_noted(&p, how)
+    }
+
+    #[test]
+    fn metadata_lines_aliases_and_a_bom_are_read() {
+        let text = "\u{feff}Device: MPU6050\nRate: 100 Hz\n# comment\n\nTime,ACC_X,acc_y,Accel_Z,gx,gy,gz\n0,1,2,3,4,5,6\n0.01,1,2,3,4,5,6\n";
+        let (log, pre) = read(text, &LogFormat::default()).unwrap();
+        assert_eq!(log.len(), 2);
+        assert_eq!(log.gyro.as_ref().unwrap()[1], Vector3::new(4.0, 5.0, 6.0));
+        assert_eq!(log.lines.get(1), 7);
+        assert_eq!(pre.skipped, 3);
+        assert!(
+            pre.note("l.csv")
+                .unwrap()
+                .contains("line 1: 'Device: MPU6050'")
+        );
+        let e = read("ax,ay,az,acc_x\n1,2,3,4\n", &LogFormat::default()).unwrap_err();
+        assert!(
+            e.to_string().contains("'ax' and 'acc_x' both mean ax"),
+            "{e}"
+        );
+        let e = read("ax,ay,AX\n1,2,3\n", &LogFormat::default()).unwrap_err();
+        assert!(e.to_string().contains("two columns named"), "{e}");
+    }
+
+    #[test]
+    fn invalid_utf8_names_line_and_byte_and_long_cells_are_cut() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("b.txt");
+        std::fs::write(&p, b"0 1 2 3\n0.01 1 \xff 3\n").unwrap();
+        let e = read_log(&p, &LogFormat::default()).unwrap_err().to_string();
+        assert!(e.contains("line 2, byte 8: not valid UTF-8"), "{e}");
+        let long = "9".repeat(100_000) + "x";
+        let e = read(
+            &format!("t,ax,ay,az\n0,1,2,3\n0.01,1,{long},3\n"),
+            &LogFormat::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.len() < 300 && e.contains("l.csv:3: column 'ay'"), "{e}");
+    }
+
+    #[test]
+    fn skip_rows_forces_the_start() {
+        let how = LogFormat {
+            skip_rows: Some(1),
+            ..LogFormat::default()
+        };
+        let (log, pre) = read("t ax ay az\n0 1 2 3\n0.01 1 2 3\n", &how).unwrap();
+        assert_eq!((log.len(), pre.skipped), (2, 1));
     }
 }

@@ -12,6 +12,6 @@ pub mod table;
 pub mod write;
 
 pub use calibration_file::{read_calibration, to_json};
-pub use positions_file::{read_positions, write_positions};
-pub use table::{Format, Table};
+pub use positions_file::{read_positions, read_positions_with, write_positions};
+pub use table::{Format, ReadOptions, Table};
 pub use write::write_new;

@@ -1,8 +1,9 @@
 //! Positions files (SPEC §9): one row per static position with the mean raw output
-//! `ax, ay, az`, optionally its standard errors `sx, sy, sz` and the known orientation
-//! `ux, uy, uz` (g).
+//! `ax, ay, az` (or its aliases `acc_x`, `accel_x`, …), optionally its standard errors
+//! `sx, sy, sz` and the known orientation `ux, uy, uz` (g, a unit vector).
 
-use super::table::{Format, Table};
+use super::log::ACCEL_NAMES;
+use super::table::{Format, ReadOptions, Table};
 use super::write::write_new;
 use crate::error::{Error, Result};
 use crate::positions::{Position, Positions};
@@ -11,12 +12,13 @@ use std::path::Path;
 
 /// Positions from a table with the columns of a positions file.
 pub fn positions_from_table(table: &Table) -> Result<Positions> {
-    let n = table
-        .vectors(["ax", "ay", "az"])?
-        .ok_or_else(|| Error::File {
-            file: table.file.clone(),
-            message: "a positions file needs the columns ax, ay, az".into(),
-        })?;
+    let n = table.vectors_of(ACCEL_NAMES)?.ok_or_else(|| Error::File {
+        file: table.file.clone(),
+        message: format!(
+            "a positions file needs the columns ax, ay, az (columns: {})",
+            table.column_list()
+        ),
+    })?;
     if n.is_empty() {
         return Err(Error::File {
             file: table.file.clone(),
@@ -35,6 +37,22 @@ pub fn positions_from_table(table: &Table) -> Result<Positions> {
         });
     }
     let known = table.vectors(["ux", "uy", "uz"])?;
+    if let Some(known) = &known
+        && let Some(j) = known
+            .iter()
+            .position(|u| (u.norm() - 1.0).abs() > UNIT_TOLERANCE)
+    {
+        return Err(Error::Input {
+            file: table.file.clone(),
+            line: table.line(j),
+            column: "ux/uy/uz".into(),
+            message: format!(
+                "the known orientation has length {:.4}: it must be a unit vector (within 1 %), \
+                 gravity's direction in the sensor's axes",
+                known[j].norm()
+            ),
+        });
+    }
     Ok(Positions {
         items: (0..n.len())
             .map(|j| Position {
@@ -46,9 +64,27 @@ pub fn positions_from_table(table: &Table) -> Result<Positions> {
     })
 }
 
+/// How far from 1 the length of a known orientation may be: 1 % covers orientations written
+/// with three or four decimals; more is a typo or a vector in other units.
+const UNIT_TOLERANCE: f64 = 0.01;
+
 /// Reads a positions file (CSV with a header).
 pub fn read_positions(path: &Path) -> Result<Positions> {
     positions_from_table(&Table::read(path, Format::Csv)?)
+}
+
+/// Reads a positions file as `opts` say, with the columns renamed by `columns` (`--columns`;
+/// `-` skips one) when it is not empty.
+pub fn read_positions_with(
+    path: &Path,
+    opts: &ReadOptions,
+    columns: &[String],
+) -> Result<Positions> {
+    let mut table = Table::read_with(path, opts)?;
+    if !columns.is_empty() {
+        table.rename(columns)?;
+    }
+    positions_from_table(&table)
 }
 
 /// The CSV text of a positions file, with the standard errors and orientations when every
@@ -98,7 +134,11 @@ mod tests {
             items: vec![Position {
                 n: Vector3::new(701.1234567890123, -1e-7, 3.0),
                 se: Some(Vector3::new(0.007, 0.007, 0.007)),
-                known: Some(Vector3::new(0.0, std::f64::consts::FRAC_1_SQRT_2, 0.5)),
+                known: Some(Vector3::new(
+                    0.0,
+                    std::f64::consts::FRAC_1_SQRT_2,
+                    -std::f64::consts::FRAC_1_SQRT_2,
+                )),
             }],
         };
         assert_eq!(parse(&positions_csv(&p)).unwrap(), p);
@@ -114,6 +154,18 @@ mod tests {
         assert!(e.contains("needs the columns ax, ay, az"), "{e}");
         let e = parse("ax,ay,az\n").unwrap_err().to_string();
         assert!(e.contains("no positions"), "{e}");
+    }
+
+    #[test]
+    fn known_orientations_must_be_unit_vectors() {
+        let e = parse("ax,ay,az,ux,uy,uz\n1,2,3,0,0,1\n1,2,3,0,0,5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("p.csv:3: column 'ux/uy/uz'") && e.contains("unit vector"),
+            "{e}"
+        );
+        assert!(parse("acc_x,ACC_Y,accel_z,ux,uy,uz\n1,2,3,0,0.7072,0.7072\n").is_ok());
     }
 
     #[test]

@@ -1,19 +1,22 @@
-//! Tables of numbers read from CSV with a header or from whitespace-separated text without
-//! one. Cells are parsed when a column is asked for, so that every error names the file, the
-//! line and the column.
+//! Tables of numbers read from CSV or from whitespace-separated text, with or without a header,
+//! after any lines of metadata. One streaming scanner serves both layouts, so a CSV is read as
+//! fast as text and no file is held in memory whole; numbers are parsed by `fast-float2`
+//! (correctly rounded, so bit-identical to the standard parser, and several times faster).
+//! Every error names the file, the line and the column.
 
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
+use std::io::BufRead;
 use std::path::Path;
 
 /// How a table file is laid out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// Guess: a first line containing letters is a CSV header, otherwise whitespace text.
+    /// Guess from the first line of the table: commas make it CSV, otherwise whitespace.
     Auto,
-    /// Comma-separated with a header line.
+    /// Comma-separated.
     Csv,
-    /// Whitespace-separated numbers, no header (e.g. imu_tk's `t x y z`).
+    /// Whitespace-separated (e.g. imu_tk's `t x y z`).
     Text,
 }
 
@@ -29,168 +32,554 @@ impl std::str::FromStr for Format {
     }
 }
 
+/// How to find the table in a file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// The layout; None guesses it.
+    pub format: Option<Format>,
+    /// Lines before the table (header or first row) to skip whatever they hold; None finds
+    /// the table by itself: the first line followed by a row of numbers with as many fields.
+    pub skip_rows: Option<usize>,
+}
+
+/// The line in the file of every data row, held as the runs of consecutive lines (a log has
+/// one run unless it has blank or comment lines), so that it costs nothing per sample.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LineNumbers {
+    /// (first row, its line) of every run of consecutive lines.
+    runs: Vec<(usize, usize)>,
+    len: usize,
+}
+
+impl LineNumbers {
+    /// Rows numbered from line `first` on, one per line.
+    pub fn consecutive(first: usize, len: usize) -> LineNumbers {
+        LineNumbers {
+            runs: if len > 0 {
+                vec![(0, first)]
+            } else {
+                Vec::new()
+            },
+            len,
+        }
+    }
+
+    /// Appends the next row, found on `line`.
+    pub fn push(&mut self, line: usize) {
+        let next = self.runs.last().map(|&(row, l)| l + (self.len - row));
+        if next != Some(line) {
+            self.runs.push((self.len, line));
+        }
+        self.len += 1;
+    }
+
+    /// The line of row `row` (rows past the end continue the last run).
+    pub fn get(&self, row: usize) -> usize {
+        let k = self.runs.partition_point(|&(r, _)| r <= row);
+        match k.checked_sub(1) {
+            Some(k) => self.runs[k].1 + (row - self.runs[k].0),
+            None => row + 1,
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Removes rows `range` (the later rows keep their lines).
+    pub fn remove(&mut self, range: std::ops::Range<usize>) {
+        let lines: Vec<usize> = (0..self.len)
+            .filter(|r| !range.contains(r))
+            .map(|r| self.get(r))
+            .collect();
+        *self = LineNumbers::default();
+        for l in lines {
+            self.push(l);
+        }
+    }
+}
+
+impl FromIterator<usize> for LineNumbers {
+    fn from_iter<I: IntoIterator<Item = usize>>(iter: I) -> Self {
+        let mut lines = LineNumbers::default();
+        for l in iter {
+            lines.push(l);
+        }
+        lines
+    }
+}
+
+/// Longest piece of a cell echoed in a message: a 10 MB field must not flood the terminal.
+const SHOWN_CHARS: usize = 40;
+
+/// `cell` cut to a readable length for a message.
+pub(crate) fn shown(cell: &str) -> String {
+    match cell.char_indices().nth(SHOWN_CHARS) {
+        Some((at, _)) => format!("{}… ({} bytes)", &cell[..at], cell.len()),
+        None => cell.to_string(),
+    }
+}
+
+/// Parses a number as `str::parse::<f64>` does (same results to the bit), by `fast-float2`.
+pub(crate) fn parse_number(cell: &str) -> Option<f64> {
+    fast_float2::parse::<f64, _>(cell).ok()
+}
+
+/// A cell that is not a finite number, as an error naming where it is.
+pub(crate) fn bad_cell(file: &str, line: usize, column: &str, cell: &str) -> Error {
+    let message = if cell.is_empty() {
+        "the cell is empty".to_string()
+    } else if parse_number(cell).is_some() {
+        format!("'{}' is not a finite number", shown(cell))
+    } else {
+        format!("'{}' is not a number", shown(cell))
+    };
+    Error::Input {
+        file: file.to_string(),
+        line,
+        column: shown(column),
+        message,
+    }
+}
+
+/// Lines looked at for the start of the table before giving up.
+const PREAMBLE_MAX: usize = 200;
+
+/// How the cells of a line are separated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Delimiter {
+    Comma,
+    Whitespace,
+}
+
+/// Splits `line` into trimmed cells; `owned` holds unquoted copies of quoted CSV cells.
+fn split<'a>(
+    line: &'a str,
+    delimiter: Delimiter,
+    out: &mut Vec<&'a str>,
+    owned: &'a mut Vec<String>,
+) {
+    out.clear();
+    match delimiter {
+        Delimiter::Whitespace => {
+            let body = line.split('#').next().unwrap_or("");
+            out.extend(body.split_ascii_whitespace());
+        }
+        Delimiter::Comma if !line.contains('"') => out.extend(line.split(',').map(str::trim)),
+        Delimiter::Comma => {
+            // Quoted cells ("a, b" or "x""y"): unquote into owned strings.
+            owned.clear();
+            let mut cell = String::new();
+            let mut quoted = false;
+            let mut chars = line.chars().peekable();
+            while let Some(c) = chars.next() {
+                match c {
+                    '"' if quoted && chars.peek() == Some(&'"') => {
+                        cell.push('"');
+                        chars.next();
+                    }
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => owned.push(std::mem::take(&mut cell).trim().to_string()),
+                    c => cell.push(c),
+                }
+            }
+            owned.push(cell.trim().to_string());
+            out.extend(owned.iter().map(String::as_str));
+        }
+    }
+}
+
+/// What receives the table as it is scanned.
+pub(crate) trait Rows {
+    /// The column names (from the header, or "1", "2", … without one) and whether there was a
+    /// header.
+    /// False stops the scan (only the header was wanted).
+    fn header(&mut self, file: &str, columns: Vec<String>, has_header: bool) -> Result<bool>;
+    /// One data row found on `line`.
+    fn row(&mut self, file: &str, line: usize, cells: &[&str]) -> Result<()>;
+}
+
+/// What the scanner skipped before the table.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Preamble {
+    /// Lines skipped before the table that were not blank (metadata, comments).
+    pub skipped: usize,
+    /// The first of them (line, text cut to a readable length).
+    pub first: Option<(usize, String)>,
+    /// The line of the header, when the table has one.
+    pub header_line: Option<usize>,
+}
+
+impl Preamble {
+    /// A sentence for the user about the skipped lines, None when there were none.
+    pub fn note(&self, file: &str) -> Option<String> {
+        let (line, text) = self.first.as_ref()?;
+        Some(format!(
+            "{file}: skipped {} line{} before the table (line {line}: '{text}'); use \
+             --skip-rows N to say how many",
+            self.skipped,
+            if self.skipped == 1 { "" } else { "s" }
+        ))
+    }
+}
+
+/// One line of the file, decoded.
+fn decode<'a>(file: &str, line_no: usize, bytes: &'a [u8]) -> Result<&'a str> {
+    let mut bytes = bytes;
+    while let Some((b'\n' | b'\r', rest)) = bytes.split_last() {
+        bytes = rest;
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| Error::File {
+        file: file.to_string(),
+        message: format!(
+            "line {line_no}, byte {}: not valid UTF-8 text (a binary file, or text in another \
+             encoding: save it as UTF-8)",
+            e.valid_up_to() + 1
+        ),
+    })?;
+    Ok(if line_no == 1 {
+        text.strip_prefix('\u{feff}').unwrap_or(text)
+    } else {
+        text
+    })
+}
+
+/// `v` emptied, with its allocation kept for cells of another lifetime.
+fn recycle<'b>(mut v: Vec<&str>) -> Vec<&'b str> {
+    v.clear();
+    v.into_iter().map(|_| "").collect()
+}
+
+/// The cells of `text` (a line of the table), or None for a line without any.
+fn cells_of<'a>(text: &'a str, delimiter: Delimiter, owned: &'a mut Vec<String>) -> Vec<&'a str> {
+    let mut cells = Vec::new();
+    split(text, delimiter, &mut cells, owned);
+    cells
+}
+
+/// True when every cell is a number (a data row, not a header or metadata).
+fn numeric(cells: &[&str]) -> bool {
+    !cells.is_empty() && cells.iter().all(|c| parse_number(c).is_some())
+}
+
+/// The shape of the table once its start is found.
+struct Shape {
+    delimiter: Delimiter,
+    width: usize,
+    has_header: bool,
+}
+
+impl Shape {
+    /// Splits the data line `text` and hands it to `rows`; a row of the wrong width is an error.
+    fn emit(
+        &self,
+        file: &str,
+        rows: &mut dyn Rows,
+        line: usize,
+        text: &str,
+        spare: &mut Vec<&'static str>,
+    ) -> Result<()> {
+        let mut owned = Vec::new();
+        let mut cells = recycle(std::mem::take(spare));
+        split(text, self.delimiter, &mut cells, &mut owned);
+        if cells.is_empty() {
+            return Ok(());
+        }
+        if cells.len() != self.width {
+            return Err(Error::Input {
+                file: file.to_string(),
+                line,
+                column: (cells.len().min(self.width) + 1).to_string(),
+                message: format!(
+                    "{} cells, but the {} has {}",
+                    cells.len(),
+                    if self.has_header {
+                        "header"
+                    } else {
+                        "first row"
+                    },
+                    self.width
+                ),
+            });
+        }
+        rows.row(file, line, &cells)?;
+        *spare = recycle(cells);
+        Ok(())
+    }
+}
+
+/// Reads the table in `input` (the content of `file`) into `rows`.
+pub(crate) fn scan(
+    file: &str,
+    mut input: impl BufRead,
+    opts: &ReadOptions,
+    rows: &mut dyn Rows,
+) -> Result<Preamble> {
+    let format = opts.format.unwrap_or(Format::Auto);
+    let delimiter_of = |line: &str| match format {
+        Format::Csv => Delimiter::Comma,
+        Format::Text => Delimiter::Whitespace,
+        Format::Auto if line.contains(',') => Delimiter::Comma,
+        Format::Auto => Delimiter::Whitespace,
+    };
+    let io = |error| Error::Io {
+        path: file.into(),
+        error,
+    };
+    let mut buf = Vec::new();
+    let mut line_no = 0usize;
+    let mut preamble = Preamble::default();
+    let skip = |preamble: &mut Preamble, line: usize, text: &str| {
+        preamble.skipped += 1;
+        preamble.first.get_or_insert((line, shown(text)));
+    };
+    // Find the table: the first line followed by a numeric row of as many cells (or, with
+    // --skip-rows, the first non-blank line after the skipped ones).
+    let mut candidate: Option<(usize, String)> = None;
+    let (start_line, start, second) = loop {
+        buf.clear();
+        if input.read_until(b'\n', &mut buf).map_err(io)? == 0 {
+            match candidate {
+                Some((l, text)) => break (l, text, None),
+                None => {
+                    return Err(Error::File {
+                        file: file.to_string(),
+                        message: if preamble.skipped == 0 {
+                            "the file is empty".into()
+                        } else {
+                            "the file holds no table (only comments or skipped lines)".into()
+                        },
+                    });
+                }
+            }
+        }
+        line_no += 1;
+        let text = decode(file, line_no, &buf)?.trim();
+        if opts.skip_rows.is_some_and(|n| line_no <= n) {
+            if !text.is_empty() {
+                skip(&mut preamble, line_no, text);
+            }
+            continue;
+        }
+        if text.is_empty() {
+            continue;
+        }
+        if text.starts_with('#') {
+            skip(&mut preamble, line_no, text);
+            continue;
+        }
+        // A row of numbers starts the table (a headerless one, or the row after a header).
+        if opts.skip_rows.is_some()
+            || (candidate.is_none()
+                && numeric(&cells_of(text, delimiter_of(text), &mut Vec::new())))
+        {
+            break (line_no, text.to_string(), None);
+        }
+        if let Some((l, prev)) = candidate.take() {
+            let d = delimiter_of(&prev);
+            let (mut o1, mut o2) = (Vec::new(), Vec::new());
+            let head = cells_of(&prev, d, &mut o1);
+            let next = cells_of(text, d, &mut o2);
+            // A header (or first row) and a data row: as many cells, and the second has more
+            // numbers than the first (a label column like imucal's `part` is allowed).
+            let count = |c: &[&str]| c.iter().filter(|x| parse_number(x).is_some()).count();
+            if next.len() == head.len()
+                && count(&next) > count(&head)
+                && 2 * count(&next) >= next.len()
+            {
+                break (l, prev, Some((line_no, text.to_string())));
+            }
+            skip(&mut preamble, l, &prev);
+            if preamble.skipped > PREAMBLE_MAX {
+                return Err(Error::File {
+                    file: file.to_string(),
+                    message: format!(
+                        "no table in the first {PREAMBLE_MAX} lines (a header or row followed \
+                         by rows of numbers with as many cells): give the number of lines \
+                         before it with --skip-rows N"
+                    ),
+                });
+            }
+        }
+        candidate = Some((line_no, text.to_string()));
+    };
+    let delimiter = delimiter_of(&start);
+    let mut owned = Vec::new();
+    let first = cells_of(&start, delimiter, &mut owned);
+    let shape = Shape {
+        delimiter,
+        width: first.len(),
+        has_header: !numeric(&first),
+    };
+    if shape.has_header {
+        preamble.header_line = Some(start_line);
+        let names: Vec<String> = first
+            .iter()
+            .map(|c| c.trim_matches('"').trim().to_string())
+            .collect();
+        for (i, a) in names.iter().enumerate() {
+            if let Some(b) = names[..i]
+                .iter()
+                .find(|b| !a.is_empty() && b.eq_ignore_ascii_case(a))
+            {
+                return Err(Error::File {
+                    file: file.to_string(),
+                    message: format!(
+                        "line {start_line}: the header has two columns named '{}' ('{}' and \
+                         '{}'): rename one",
+                        shown(a),
+                        shown(b),
+                        shown(a)
+                    ),
+                });
+            }
+        }
+        if !rows.header(file, names, true)? {
+            return Ok(preamble);
+        }
+    } else if !rows.header(
+        file,
+        (1..=shape.width).map(|k| k.to_string()).collect(),
+        false,
+    )? {
+        return Ok(preamble);
+    }
+    let mut spare: Vec<&'static str> = Vec::with_capacity(shape.width);
+    if !shape.has_header {
+        shape.emit(file, rows, start_line, &start, &mut spare)?;
+    }
+    if let Some((l, text)) = &second {
+        shape.emit(file, rows, *l, text, &mut spare)?;
+    }
+    // The body: the hot loop, with its buffers reused.
+    loop {
+        buf.clear();
+        if input.read_until(b'\n', &mut buf).map_err(io)? == 0 {
+            break;
+        }
+        line_no += 1;
+        let text = decode(file, line_no, &buf)?.trim();
+        if text.is_empty() || text.starts_with('#') {
+            continue;
+        }
+        shape.emit(file, rows, line_no, text, &mut spare)?;
+    }
+    Ok(preamble)
+}
+
+/// One column of a table: numbers (NaN where a cell is not a finite number, the first such
+/// cell kept for its message) and, once a cell is not a number at all, the text of every cell
+/// (label columns like imucal's `part`).
+#[derive(Clone, Debug, Default)]
+struct Column {
+    values: Vec<f64>,
+    first_bad: Option<(usize, String)>,
+    text: Option<Vec<String>>,
+}
+
 /// A table: named columns, each row with its line number in the file.
 #[derive(Clone, Debug)]
 pub struct Table {
     /// The file, as named by the user.
     pub file: String,
-    /// Column names (from the header, from `--columns`, or "1", "2", … for headerless text).
+    /// Column names (from the header, from `--columns`, or "1", "2", … without a header).
     pub columns: Vec<String>,
-    /// 1-based line number of every data row.
-    lines: Vec<usize>,
-    cells: Cells,
+    /// True when the file had a header line.
+    pub has_header: bool,
+    /// What was skipped before the table.
+    pub preamble: Preamble,
+    lines: LineNumbers,
+    cells: Vec<Column>,
+    head_only: bool,
 }
 
-/// How the cells are held.
-#[derive(Clone, Debug)]
-enum Cells {
-    /// CSV: the text of every row, parsed when a column is asked for (a CSV may hold text
-    /// columns, like imucal's `part`).
-    Text(Vec<csv::StringRecord>),
-    /// Headerless text: numbers only, parsed once at read time (a 51 000-row log is read in a
-    /// few milliseconds), row-major. A cell that is not a finite number is stored as NaN and
-    /// the first such cell of each column is kept for its error message.
-    Numbers {
-        values: Vec<f64>,
-        first_bad: Vec<Option<(usize, String)>>,
-    },
+impl Rows for Table {
+    fn header(&mut self, _file: &str, columns: Vec<String>, has_header: bool) -> Result<bool> {
+        self.cells = vec![Column::default(); columns.len()];
+        self.columns = columns;
+        self.has_header = has_header;
+        Ok(!self.head_only)
+    }
+
+    fn row(&mut self, _file: &str, line: usize, cells: &[&str]) -> Result<()> {
+        let row = self.lines.len();
+        self.lines.push(line);
+        for (col, cell) in self.cells.iter_mut().zip(cells) {
+            let v = parse_number(cell);
+            let finite = v.filter(|v| v.is_finite());
+            col.values.push(finite.unwrap_or(f64::NAN));
+            if finite.is_none() && col.first_bad.is_none() {
+                col.first_bad = Some((row, cell.to_string()));
+            }
+            if v.is_none() && col.text.is_none() {
+                col.text = Some(col.values[..row].iter().map(f64::to_string).collect());
+            }
+            if let Some(text) = &mut col.text {
+                text.push(cell.to_string());
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Table {
+    fn empty(file: &str) -> Table {
+        Table {
+            file: file.to_string(),
+            columns: Vec::new(),
+            has_header: false,
+            preamble: Preamble::default(),
+            lines: LineNumbers::default(),
+            cells: Vec::new(),
+            head_only: false,
+        }
+    }
+
+    /// Reads only the header of `path` (or the numbered columns of a headerless file) and
+    /// what precedes it: enough to tell a log from a positions file without reading it all.
+    pub fn read_head(path: &Path, opts: &ReadOptions) -> Result<Table> {
+        let file = path.display().to_string();
+        let mut table = Table::empty(&file);
+        table.head_only = true;
+        table.preamble = scan(&file, open(path)?, opts, &mut table)?;
+        Ok(table)
+    }
+
     /// Reads `path` in `format`.
     pub fn read(path: &Path, format: Format) -> Result<Table> {
+        Table::read_with(
+            path,
+            &ReadOptions {
+                format: Some(format),
+                skip_rows: None,
+            },
+        )
+    }
+
+    /// Reads `path` as `opts` say.
+    pub fn read_with(path: &Path, opts: &ReadOptions) -> Result<Table> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| Error::Io {
-            path: path.to_path_buf(),
-            error,
-        })?;
-        Table::parse(&file, &text, format)
+        let input = open(path)?;
+        let mut table = Table::empty(&file);
+        table.preamble = scan(&file, input, opts, &mut table)?;
+        Ok(table)
     }
 
     /// Parses `text` (the content of `file`) in `format`.
     pub fn parse(file: &str, text: &str, format: Format) -> Result<Table> {
-        let first = text
-            .lines()
-            .map(str::trim)
-            .find(|l| !l.is_empty() && !l.starts_with('#'))
-            .ok_or_else(|| Error::File {
-                file: file.to_string(),
-                message: "the file is empty".into(),
-            })?;
-        let format = match format {
-            Format::Auto
-                if first
-                    .chars()
-                    .any(|c| c.is_ascii_alphabetic() && c != 'e' && c != 'E') =>
-            {
-                Format::Csv
-            }
-            Format::Auto if first.contains(',') => Format::Csv,
-            Format::Auto => Format::Text,
-            f => f,
+        let mut table = Table::empty(file);
+        let opts = ReadOptions {
+            format: Some(format),
+            skip_rows: None,
         };
-        match format {
-            Format::Csv => Table::parse_csv(file, text),
-            _ => Table::parse_text(file, text),
-        }
-    }
-
-    fn parse_csv(file: &str, text: &str) -> Result<Table> {
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(text.as_bytes());
-        let columns: Vec<String> = reader
-            .headers()
-            .map_err(|e| Error::File {
-                file: file.to_string(),
-                message: format!("cannot read the header: {e}"),
-            })?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        let mut rows = Vec::new();
-        let mut lines = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line() as usize);
-                Error::Input {
-                    file: file.to_string(),
-                    line,
-                    column: "-".into(),
-                    message: format!("{e}"),
-                }
-            })?;
-            let line = record.position().map_or(0, |p| p.line() as usize);
-            if record.iter().all(str::is_empty) {
-                continue;
-            }
-            lines.push(line);
-            rows.push(record);
-        }
-        Ok(Table {
-            file: file.to_string(),
-            columns,
-            lines,
-            cells: Cells::Text(rows),
-        })
-    }
-
-    fn parse_text(file: &str, text: &str) -> Result<Table> {
-        // About one number per 8 bytes of text: reserve once instead of growing.
-        let mut values = Vec::with_capacity(text.len() / 8 + 1);
-        let mut lines = Vec::with_capacity(text.len() / 32 + 1);
-        let mut first_bad: Vec<Option<(usize, String)>> = Vec::new();
-        let mut width = None;
-        for (i, line) in text.lines().enumerate() {
-            let line_no = i + 1;
-            let body = match line.as_bytes().iter().position(|&b| b == b'#') {
-                Some(at) => &line[..at],
-                None => line,
-            };
-            let mut count = 0;
-            for (col, cell) in body.split_ascii_whitespace().enumerate() {
-                let v = match parse_number(cell) {
-                    Some(v) if v.is_finite() => v,
-                    _ => {
-                        if first_bad.len() <= col {
-                            first_bad.resize(col + 1, None);
-                        }
-                        if first_bad[col].is_none() {
-                            first_bad[col] = Some((lines.len(), cell.to_string()));
-                        }
-                        f64::NAN
-                    }
-                };
-                values.push(v);
-                count += 1;
-            }
-            if count == 0 {
-                continue;
-            }
-            match width {
-                None => width = Some(count),
-                Some(w) if w != count => {
-                    return Err(Error::Input {
-                        file: file.to_string(),
-                        line: line_no,
-                        column: (count.min(w) + 1).to_string(),
-                        message: format!("{count} fields, but the first row has {w}"),
-                    });
-                }
-                _ => {}
-            }
-            lines.push(line_no);
-        }
-        let width = width.unwrap_or(0);
-        first_bad.resize(width, None);
-        Ok(Table {
-            file: file.to_string(),
-            columns: (1..=width).map(|k| k.to_string()).collect(),
-            lines,
-            cells: Cells::Numbers { values, first_bad },
-        })
+        table.preamble = scan(file, text.as_bytes(), &opts, &mut table)?;
+        Ok(table)
     }
 
     /// Renames the columns in order (the `--columns` option); `-` leaves a column unnamed so
@@ -226,157 +615,165 @@ impl Table {
         self.lines.is_empty()
     }
 
-    /// True when a column of this name exists.
+    /// True when a column of this name exists (names compare without regard to case).
     pub fn has(&self, name: &str) -> bool {
         self.index(name).is_some()
     }
 
-    fn index(&self, name: &str) -> Option<usize> {
-        self.columns.iter().position(|c| c == name)
+    /// The index of the column called `name` (without regard to case).
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.columns
+            .iter()
+            .position(|c| !c.is_empty() && c.eq_ignore_ascii_case(name))
+    }
+
+    /// The one column called by any of `aliases` (e.g. ax, acc_x, accel_x), None when none
+    /// is; two columns answering to them are an error.
+    pub fn find(&self, aliases: &[&str]) -> Result<Option<usize>> {
+        find_in(&self.file, &self.columns, aliases)
+    }
+
+    /// The named columns, for a message.
+    pub fn column_list(&self) -> String {
+        self.columns
+            .iter()
+            .filter(|c| !c.is_empty())
+            .map(|c| shown(c))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     fn require(&self, name: &str) -> Result<usize> {
         self.index(name).ok_or_else(|| Error::File {
             file: self.file.clone(),
-            message: format!(
-                "no column '{name}' (columns: {})",
-                self.columns
-                    .iter()
-                    .filter(|c| !c.is_empty())
-                    .cloned()
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+            message: format!("no column '{name}' (columns: {})", self.column_list()),
         })
     }
 
     /// Line number in the file of data row `row`.
     pub fn line(&self, row: usize) -> usize {
-        self.lines[row]
+        self.lines.get(row)
+    }
+
+    /// The line numbers of all rows.
+    pub fn lines(&self) -> &LineNumbers {
+        &self.lines
+    }
+
+    /// Column `col` (an index) as finite numbers; an error names the first bad cell.
+    pub fn numeric_at(&self, col: usize) -> Result<Vec<f64>> {
+        let c = &self.cells[col];
+        if let Some((row, cell)) = &c.first_bad {
+            return Err(bad_cell(
+                &self.file,
+                self.line(*row),
+                &self.columns[col],
+                cell,
+            ));
+        }
+        Ok(c.values.clone())
     }
 
     /// The column `name` as finite numbers; an error names the first bad cell.
     pub fn numeric(&self, name: &str) -> Result<Vec<f64>> {
-        let col = self.require(name)?;
-        let bad = |row: usize, cell: &str| {
-            let message = if cell.parse::<f64>().is_ok() {
-                format!("'{cell}' is not a finite number")
-            } else {
-                format!("'{cell}' is not a number")
-            };
-            Error::Input {
-                file: self.file.clone(),
-                line: self.lines[row],
-                column: name.to_string(),
-                message,
-            }
-        };
-        match &self.cells {
-            Cells::Numbers { values, first_bad } => {
-                if let Some((row, cell)) = &first_bad[col] {
-                    return Err(bad(*row, cell));
-                }
-                let width = self.columns.len();
-                Ok(values.iter().skip(col).step_by(width).copied().collect())
-            }
-            Cells::Text(rows) => rows
-                .iter()
-                .enumerate()
-                .map(|(row, record)| {
-                    let cell = record.get(col).unwrap_or("");
-                    match cell.parse::<f64>() {
-                        Ok(v) if v.is_finite() => Ok(v),
-                        _ => Err(bad(row, cell)),
-                    }
+        self.numeric_at(self.require(name)?)
+    }
+
+    /// The three columns `cols` (indices) as vectors.
+    pub fn vectors_at(&self, cols: [usize; 3]) -> Result<Vec<Vector3<f64>>> {
+        let [x, y, z] = cols.map(|c| self.numeric_at(c));
+        let (x, y, z) = (x?, y?, z?);
+        Ok((0..x.len())
+            .map(|j| Vector3::new(x[j], y[j], z[j]))
+            .collect())
+    }
+
+    /// The three columns answering to `names` (each a list of aliases, the first the
+    /// canonical name) as vectors, None when none of them is present; having only some of the
+    /// three is an error.
+    pub fn vectors_of(&self, names: [&[&str]; 3]) -> Result<Option<Vec<Vector3<f64>>>> {
+        let found = [
+            self.find(names[0])?,
+            self.find(names[1])?,
+            self.find(names[2])?,
+        ];
+        match found {
+            [None, None, None] => Ok(None),
+            [Some(x), Some(y), Some(z)] => self.vectors_at([x, y, z]).map(Some),
+            _ => {
+                let missing: Vec<&str> = (0..3)
+                    .filter(|&k| found[k].is_none())
+                    .map(|k| names[k][0])
+                    .collect();
+                Err(Error::File {
+                    file: self.file.clone(),
+                    message: format!(
+                        "columns {}, {}, {} go together: missing {} (columns: {})",
+                        names[0][0],
+                        names[1][0],
+                        names[2][0],
+                        missing.join(", "),
+                        self.column_list()
+                    ),
                 })
-                .collect(),
+            }
         }
     }
 
     /// The three columns `names` as vectors (e.g. ax, ay, az), None when none of them is
     /// present; having only some of the three is an error.
     pub fn vectors(&self, names: [&str; 3]) -> Result<Option<Vec<Vector3<f64>>>> {
-        let present = names.iter().filter(|n| self.has(n)).count();
-        if present == 0 {
-            return Ok(None);
-        }
-        if present < 3 {
-            let missing: Vec<_> = names.iter().filter(|n| !self.has(n)).copied().collect();
-            return Err(Error::File {
-                file: self.file.clone(),
-                message: format!(
-                    "columns {} go together: missing {}",
-                    names.join(", "),
-                    missing.join(", ")
-                ),
-            });
-        }
-        let [x, y, z] = names.map(|n| self.numeric(n));
-        let (x, y, z) = (x?, y?, z?);
-        Ok(Some(
-            (0..x.len())
-                .map(|j| Vector3::new(x[j], y[j], z[j]))
-                .collect(),
-        ))
+        self.vectors_of([&[names[0]], &[names[1]], &[names[2]]])
     }
 
-    /// The column `name` as text cells (CSV tables; a headerless text table holds numbers only).
+    /// The column `name` as text cells (a label column; a column of numbers only is an
+    /// error, since labels are words).
     pub fn text(&self, name: &str) -> Result<Vec<&str>> {
         let col = self.require(name)?;
-        match &self.cells {
-            Cells::Text(rows) => Ok(rows.iter().map(|r| r.get(col).unwrap_or("")).collect()),
-            Cells::Numbers { .. } => Err(Error::File {
+        match &self.cells[col].text {
+            Some(t) => Ok(t.iter().map(String::as_str).collect()),
+            None => Err(Error::File {
                 file: self.file.clone(),
-                message: format!(
-                    "column '{name}' holds numbers, not labels (a headerless text file)"
-                ),
+                message: format!("column '{}' holds numbers, not labels", shown(name)),
             }),
         }
     }
 }
 
-/// Powers of ten that f64 holds exactly.
-const EXACT_POWERS_OF_TEN: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-];
+/// The one of `columns` called by any of `aliases` (without regard to case), None when none
+/// is; two columns answering to them are an error naming both.
+pub fn find_in(file: &str, columns: &[String], aliases: &[&str]) -> Result<Option<usize>> {
+    let found: Vec<usize> = (0..columns.len())
+        .filter(|&i| {
+            let c = &columns[i];
+            !c.is_empty() && aliases.iter().any(|a| c.eq_ignore_ascii_case(a))
+        })
+        .collect();
+    match found[..] {
+        [] => Ok(None),
+        [i] => Ok(Some(i)),
+        _ => Err(Error::File {
+            file: file.to_string(),
+            message: format!(
+                "columns {} both mean {}: drop one with --columns (- skips a column)",
+                found
+                    .iter()
+                    .map(|&i| format!("'{}'", shown(&columns[i])))
+                    .collect::<Vec<_>>()
+                    .join(" and "),
+                aliases[0]
+            ),
+        }),
+    }
+}
 
-/// Parses a number exactly as `str::parse::<f64>` does, faster for the plain decimals of
-/// sensor logs ("-0.43603"): when all digits fit in 2⁵³ and there are at most 22 after the
-/// point, mantissa / 10^k is one correctly rounded division of two exact numbers (Clinger's
-/// fast path), so the result is bit-identical. Anything else goes to the standard parser.
-fn parse_number(cell: &str) -> Option<f64> {
-    let bytes = cell.as_bytes();
-    let (negative, digits) = match bytes.first() {
-        Some(b'-') => (true, &bytes[1..]),
-        Some(b'+') => (false, &bytes[1..]),
-        _ => (false, bytes),
-    };
-    let mut mantissa: u64 = 0;
-    let mut count = 0usize;
-    let mut fraction = None;
-    for (i, &b) in digits.iter().enumerate() {
-        match b {
-            b'0'..=b'9' => {
-                mantissa = mantissa * 10 + u64::from(b - b'0');
-                count += 1;
-                if count > 15 {
-                    return cell.parse().ok();
-                }
-            }
-            b'.' if fraction.is_none() => fraction = Some(digits.len() - i - 1),
-            _ => return cell.parse().ok(),
-        }
-    }
-    if count == 0 {
-        return cell.parse().ok();
-    }
-    let k = fraction.unwrap_or(0);
-    if k >= EXACT_POWERS_OF_TEN.len() {
-        return cell.parse().ok();
-    }
-    let v = mantissa as f64 / EXACT_POWERS_OF_TEN[k];
-    Some(if negative { -v } else { v })
+/// Opens `path` for buffered reading.
+pub(crate) fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
+    let f = std::fs::File::open(path).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    Ok(std::io::BufReader::with_capacity(1 << 16, f))
 }
 
 #[cfg(test)]
