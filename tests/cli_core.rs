@@ -12,7 +12,19 @@ fn simulate_calibrate_apply_round_trip() {
     let d = dir.path();
     let o = accelcal(d, &["simulate", "--noise", "0", "--out", "p.csv"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = accelcal(d, &["calibrate", "p.csv", "--out", "c.json", "--json"]);
+    // Known orientations default to the turntable (issue 10): ask for the gravity-norm fit.
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "p.csv",
+            "--method",
+            "lm",
+            "--out",
+            "c.json",
+            "--json",
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let cal = json(&o);
     assert_eq!(cal["format"], "accelcal-calibration");
@@ -60,6 +72,8 @@ fn turntable_and_paper15_through_the_command_line() {
             "p.csv",
             "--method",
             "turntable",
+            "--model",
+            "paper15",
             "--out",
             "t.json",
             "--json",
@@ -72,6 +86,8 @@ fn turntable_and_paper15_through_the_command_line() {
         &[
             "calibrate",
             "p.csv",
+            "--method",
+            "lm",
             "--model",
             "paper15",
             "--out",
@@ -127,11 +143,24 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
             .collect()
     };
     // 12 ≤ m < 15 = p + 3: enough to solve, too few to estimate the noise.
-    expect_bad_input(
+    // gauge12 asked for at 13 positions (auto would take gauge9 there).
+    std::fs::write(d.join("few.csv"), rows(13)).unwrap();
+    let o = accelcal(
         d,
-        "few.csv",
-        &rows(13),
-        "13 positions are too few for 12 free coefficients",
+        &[
+            "calibrate",
+            "few.csv",
+            "--model",
+            "gauge12",
+            "--out",
+            "c.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("13 positions are too few for 12 free coefficients"),
+        "{}",
+        stderr(&o)
     );
     // m < p: the rank error names what the data cannot fix.
     expect_bad_input(d, "fewer.csv", &rows(10), "cannot determine");
@@ -215,6 +244,8 @@ fn verify_prints_the_24_position_table_as_json() {
                 "p.csv",
                 "--method",
                 "turntable",
+                "--model",
+                "paper15",
                 "--out",
                 "t.json"
             ]
@@ -372,9 +403,12 @@ fn simulate_and_export_speak_json() {
         31
     );
     assert!(
-        accelcal(d, &["calibrate", "p.csv", "--out", "c.json"])
-            .status
-            .success()
+        accelcal(
+            d,
+            &["calibrate", "p.csv", "--method", "lm", "--out", "c.json"]
+        )
+        .status
+        .success()
     );
     let o = accelcal(d, &["export", "c.json", "--to", "imutk", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -146,11 +146,12 @@ fn bad_logs_are_clear_errors_with_exit_code_2() {
         })
         .collect();
     std::fs::write(&still, rows).unwrap();
+    // A refusal (the data cannot support a result): exit code 1, with the interval listed.
     let o = run(&["calibrate", s(&still), "--out", s(&cal)]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let e = text(&o.stderr);
     assert!(
-        e.contains("too few static intervals") && e.contains("k=2: 1"),
+        e.contains("too few static intervals") && e.contains("k=2: 1") && e.contains(" 1. 0.0"),
         "{e}"
     );
     assert!(!cal.exists());
@@ -165,6 +166,262 @@ fn bad_logs_are_clear_errors_with_exit_code_2() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("--rate"));
+}
+
+/// imu0.log (ax ay az wx wy wz at 100 Hz) as CSV under `header`, after `preamble`.
+fn imu0_csv(dir: &Path, name: &str, preamble: &str, header: &str, rows: usize) -> PathBuf {
+    let log = std::fs::read_to_string(data("mpu9150/imu0.log")).unwrap();
+    let width = header.split(',').count();
+    let mut out = format!("{preamble}{header}\n");
+    for line in log.lines().take(rows) {
+        let cells: Vec<&str> = line.split_whitespace().take(width).collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn a_raw_csv_without_time_is_never_fitted_as_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.json");
+    // ax,ay,az only, 2000 rows: too many for a positions file.
+    let plain = imu0_csv(dir.path(), "plain.csv", "", "ax,ay,az", 2000);
+    let o = run(&[
+        "calibrate",
+        s(&plain),
+        "--model",
+        "gauge9",
+        "--out",
+        s(&cal),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("look like a raw log") && e.contains("--rate"),
+        "{e}"
+    );
+    // --verbose and --plot change nothing.
+    let svg = dir.path().join("p.svg");
+    let o = run(&[
+        "calibrate",
+        s(&plain),
+        "--verbose",
+        "--plot",
+        s(&svg),
+        "--out",
+        s(&cal),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("look like a raw log"));
+    // Gyroscope columns make it a log, which then asks for its rate.
+    let gyro = imu0_csv(dir.path(), "gyro.csv", "", "ax,ay,az,gx,gy,gz", 2000);
+    let o = run(&["calibrate", s(&gyro), "--out", s(&cal)]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("as a raw log (it has gyroscope columns)") && e.contains("--rate"),
+        "{e}"
+    );
+    assert!(!cal.exists());
+}
+
+#[test]
+fn metadata_lines_and_gx_columns_calibrate_as_the_text_log_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = imu0_csv(
+        dir.path(),
+        "meta.csv",
+        "Device: MPU-9150\nFirmware: 1.2\nRange: 2 g\nUnits: m/s^2\n",
+        "AccX,AccY,AccZ,gx,gy,gz",
+        usize::MAX,
+    );
+    // AccX is not an alias: --columns names them (and works as for any log).
+    let cal = dir.path().join("cal.json");
+    let args = |file: &Path, cal: &Path| {
+        run(&[
+            "calibrate",
+            s(file),
+            "--rate",
+            "100",
+            "--unit",
+            "m/s^2",
+            "--g",
+            "9.81",
+            "--out",
+            s(cal),
+            "--json",
+        ])
+    };
+    let o = args(&csv, &cal);
+    assert_eq!(o.status.code(), Some(2), "AccX is no alias");
+    let csv = imu0_csv(
+        dir.path(),
+        "meta2.csv",
+        "Device: MPU-9150\nFirmware: 1.2\nRange: 2 g\nUnits: m/s^2\n",
+        "ACC_X,acc_y,Accel_Z,gx,gy,gz",
+        usize::MAX,
+    );
+    let o = args(&csv, &cal);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("skipped 4 lines before the table (line 1: 'Device: MPU-9150')"),
+        "{e}"
+    );
+    let from_csv: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let text_cal = dir.path().join("text.json");
+    let o = args(&data("mpu9150/imu0.log"), &text_cal);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let from_text: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(from_csv["coefficients"], from_text["coefficients"]);
+    assert_eq!(from_csv["fit"]["positions"], from_text["fit"]["positions"]);
+}
+
+#[test]
+fn one_file_per_pose_calibrates() {
+    use accelcal::coefficients::{COUNT, Coefficients};
+    use accelcal::simulate_log::{LogSpec, simulate_log};
+    let dir = tempfile::tempdir().unwrap();
+    let mut truth = Coefficients([0.0; COUNT]);
+    truth.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+    let spec = LogSpec {
+        rate: 100.0,
+        static_s: vec![4.0],
+        move_s: (1.0, 1.0),
+        noise_g: 5e-3,
+        gyro_noise: Some(5e-3),
+    };
+    let mut files = Vec::new();
+    for pose in 0..12 {
+        let sim = simulate_log(&truth, &spec, &mut accelcal::simulate::noise_rng(pose, 0));
+        let path = dir.path().join(format!("pose{pose:02}.csv"));
+        std::fs::write(
+            &path,
+            format!(
+                "# pose {pose}\ntime,ax,ay,az,gyro_x,gyro_y,gyro_z\n{}",
+                accelcal::simulate_motion::log_text(&sim.log).replace(' ', ",")
+            ),
+        )
+        .unwrap();
+        files.push(path);
+    }
+    let cal = dir.path().join("cal.json");
+    let mut args: Vec<&str> = vec!["calibrate", "--input", "poses", "--unit", "m/s^2"];
+    args.extend(files.iter().map(|p| s(p)));
+    args.extend(["--out", s(&cal), "--json"]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("reading 12 files as one static pose per file"),
+        "{e}"
+    );
+    assert!(e.contains("12 poses: fitting gauge9"), "{e}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["model"], "gauge9");
+    assert_eq!(v["fit"]["positions"], 12);
+    for (name, want) in [("Kx", 9.85), ("Ky", 9.78), ("Kz", 9.87)] {
+        let (k, sd) = (
+            v["coefficients"][name].as_f64().unwrap(),
+            v["std"][name].as_f64().unwrap(),
+        );
+        assert!((k - want).abs() < 4.0 * sd, "{name}: {k} ± {sd}");
+    }
+    // Without --input poses several files are a usage error.
+    let mut args: Vec<&str> = vec!["calibrate"];
+    args.extend(files.iter().map(|p| s(p)));
+    args.extend(["--out", s(&cal), "--force"]);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--input poses"));
+}
+
+#[test]
+fn a_wandering_vibrating_log_is_refused_with_exit_code_1() {
+    use accelcal::simulate_motion::{Motion, log_text, simulate_motion};
+    let dir = tempfile::tempdir().unwrap();
+    let log = simulate_motion(
+        &accelcal::coefficients::Coefficients::ideal(9.81),
+        &Motion::Wander {
+            rate_rms: 0.2,
+            tau_s: 2.0,
+            vibration_ms2: 0.5,
+        },
+        600.0,
+        100.0,
+        5e-3,
+        5e-3,
+        &mut accelcal::simulate::noise_rng(5, 0),
+    );
+    let path = dir.path().join("wander.txt");
+    std::fs::write(&path, log_text(&log)).unwrap();
+    let cal = dir.path().join("cal.json");
+    let o = run(&["calibrate", s(&path), "--unit", "m/s^2", "--out", s(&cal)]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(e.contains("the sensor never rests"), "{e}");
+    assert!(!cal.exists());
+}
+
+#[test]
+fn known_orientations_default_to_the_turntable_with_linear12() {
+    use accelcal::coefficients::TABLE2;
+    use accelcal::model::forward;
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("ax,ay,az,ux,uy,uz\n");
+    for axis in 0..3 {
+        for sign in [1.0, -1.0] {
+            let mut u = nalgebra::Vector3::zeros();
+            u[axis] = sign;
+            let n = forward(&TABLE2, &u);
+            csv.push_str(&format!(
+                "{},{},{},{},{},{}\n",
+                n.x, n.y, n.z, u.x, u.y, u.z
+            ));
+        }
+    }
+    let p = dir.path().join("six.csv");
+    std::fs::write(&p, &csv).unwrap();
+    let cal = dir.path().join("cal.json");
+    let o = run(&["calibrate", s(&p), "--out", s(&cal), "--json"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(e.contains("--method turntable and --model linear12"), "{e}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["model"].as_str(), v["fit"]["method"].as_str()),
+        (Some("linear12"), Some("turntable"))
+    );
+    // The gravity-norm fit, asked for, is refused and points to the turntable.
+    let o = run(&[
+        "calibrate",
+        s(&p),
+        "--method",
+        "lm",
+        "--model",
+        "gauge9",
+        "--out",
+        s(&cal),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("--method turntable"),
+        "{}",
+        text(&o.stderr)
+    );
+    // A known orientation that is not a unit vector names its row.
+    std::fs::write(&p, csv.replacen(",0,0,1\n", ",0,0,5\n", 1)).unwrap();
+    let o = run(&["calibrate", s(&p), "--out", s(&cal), "--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("six.csv:6: column 'ux/uy/uz'"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 /// Writes the benchmark log of issue 7 (51 000 rows, 100 Hz, `t ax ay az`) to the path in

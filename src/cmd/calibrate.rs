@@ -1,9 +1,9 @@
 //! `accelcal calibrate`: identify the error coefficients from a positions file.
 
+use super::calibrate_input::{InputKind, decide};
 use crate::output::{usage, warn, write_file};
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::io::calibration_file::to_json_with_gyro;
-use accelcal::io::read_positions;
 use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
 use accelcal::strategy::four_phase::SwarmKind;
 use accelcal::strategy::swarm::{SwarmMethod, calibrate_swarm};
@@ -39,18 +39,55 @@ impl Method {
     }
 }
 
+/// The coefficients to fit: a model, or `auto` for the one the data can carry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelChoice {
+    /// gauge9 for logs with ≥ 12 intervals (gauge12 for ≥ 15 positions), scale-bias with
+    /// 9–11, else a refusal; linear12 for the turntable method.
+    Auto,
+    /// This model.
+    Fixed(Model),
+}
+
+impl std::str::FromStr for ModelChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "auto" {
+            Ok(ModelChoice::Auto)
+        } else {
+            s.parse().map(ModelChoice::Fixed)
+        }
+    }
+}
+
+impl ModelChoice {
+    fn fixed(self) -> Option<Model> {
+        match self {
+            ModelChoice::Auto => None,
+            ModelChoice::Fixed(m) => Some(m),
+        }
+    }
+}
+
 /// Options of `accelcal calibrate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A positions file (CSV with ax,ay,az and optionally sx,sy,sz and ux,uy,uz) or a raw log
-    /// (headerless text, or CSV with a t column, or any file with the log options below).
-    input: PathBuf,
-    /// The coefficients to fit (default gauge12, paper15 for turntable, gauge9 for logs).
+    /// A raw log (headerless text, or CSV with a time or gyroscope column, or any file with
+    /// --rate), a positions file (CSV with ax,ay,az and optionally sx,sy,sz and ux,uy,uz), or
+    /// with --input poses several files of one static pose each.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// What the input is: log, positions or poses (default: decided from the file, and
+    /// printed).
+    #[arg(long, value_enum)]
+    input: Option<InputKind>,
+    /// The coefficients to fit: auto (default), gauge12, gauge9, scale-bias, paper15 or
+    /// linear12.
     #[arg(long)]
-    model: Option<Model>,
-    /// Identification method.
-    #[arg(long, value_enum, default_value = "lm")]
-    method: Method,
+    model: Option<ModelChoice>,
+    /// Identification method (default lm; turntable for positions with known orientations).
+    #[arg(long, value_enum)]
+    method: Option<Method>,
     /// Monte Carlo runs of a swarm method (default 100 for the four-phase swarms, 1 for
     /// nafsa-joint).
     #[arg(long)]
@@ -92,35 +129,66 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.out.exists() && !a.force {
         return Err(accelcal::Error::Exists(a.out.clone()).into());
     }
-    let positions = if let Some(column) = &a.log.sections {
-        section_positions(&a, column)?
-    } else if a.log.is_log(&a.input)? {
-        return calibrate_log(&a);
-    } else {
-        read_positions(&a.input)?
+    let how = a.log.log_format();
+    let kind = decide(&a.inputs, a.input, &how, a.log.log_only())?;
+    let (positions, what) = match kind {
+        InputKind::Log => {
+            let Some(column) = &a.log.sections else {
+                return calibrate_log(&a);
+            };
+            (section_positions(&a, column)?, "sections")
+        }
+        InputKind::Positions => (
+            super::calibrate_input::positions(&a.inputs[0], &how)?,
+            "positions",
+        ),
+        InputKind::Poses => (super::calibrate_input::poses(&a.inputs, &how)?, "poses"),
     };
     let units = Units {
         output_unit: a.unit.clone(),
         g_local: a.g_local,
     };
-    let outcome = match a.method {
-        Method::Lm => calibrate_lm(
-            &positions,
-            // Sections come from a log: K2 is not identifiable from a handful of poses.
-            a.model.unwrap_or(if a.log.sections.is_some() {
-                Model::Gauge9
-            } else {
-                Model::Gauge12
-            }),
-            &Coefficients([0.0; COUNT]),
-            &units,
-        )?,
+    let model = a.model.and_then(ModelChoice::fixed);
+    let method = match a.method {
+        Some(m) => m,
+        None if positions.known().is_some() => {
+            eprintln!(
+                "accelcal: the {what} have known orientations (ux, uy, uz): fitting them with \
+                 --method turntable{} (give --method lm for the gravity-norm fit)",
+                if model.is_none() {
+                    " and --model linear12"
+                } else {
+                    ""
+                }
+            );
+            Method::Turntable
+        }
+        None => Method::Lm,
+    };
+    let outcome = match method {
+        Method::Lm => {
+            let model = match model {
+                Some(m) => m,
+                // Sections come from a log: K2 is not identifiable from a handful of poses.
+                None if a.log.sections.is_some() => Model::Gauge9,
+                None => auto_positions_model(positions.len(), what)?,
+            };
+            calibrate_lm(&positions, model, &Coefficients([0.0; COUNT]), &units).map_err(
+                |e| match (&e, positions.known().is_some()) {
+                    (accelcal::Error::RankDeficient { .. }, true) => anyhow::anyhow!(
+                        "{e}. These {what} have known orientations: --method turntable fits \
+                         them without that limit"
+                    ),
+                    _ => e.into(),
+                },
+            )?
+        }
         Method::Turntable => {
-            calibrate_turntable(&positions, a.model.unwrap_or(Model::Paper15), &units)?
+            calibrate_turntable(&positions, model.unwrap_or(Model::Linear12), &units)?
         }
         swarm_method => {
-            let swarm = swarm_method.swarm(a.model).expect("a swarm method");
-            if swarm_method != Method::NafsaJoint && a.model.is_some_and(|m| m != Model::Paper15) {
+            let swarm = swarm_method.swarm(model).expect("a swarm method");
+            if swarm_method != Method::NafsaJoint && model.is_some_and(|m| m != Model::Paper15) {
                 return usage(
                     "the four-phase swarm scheme fits paper15; use --model paper15 or nafsa-joint",
                 );
@@ -150,7 +218,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let gyro = match &a.log.sections {
         Some(column) => {
-            super::gyro_fit::ferraris(&a.gyro, &a.input, &a.log.log_format(), column, cal)?
+            super::gyro_fit::ferraris(&a.gyro, &a.inputs[0], &a.log.log_format(), column, cal)?
         }
         None => None,
     };
@@ -165,6 +233,40 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     eprintln!("accelcal: calibration written to {}", a.out.display());
     Ok(())
+}
+
+/// Fewest positions for gauge12, gauge9 and scale-bias by LM: p + 3, so that the residual
+/// variance has a few degrees of freedom.
+const GAUGE12_POSITIONS: usize = 15;
+const GAUGE9_POSITIONS: usize = 12;
+const SCALE_BIAS_POSITIONS: usize = 9;
+
+/// The model `m` positions can carry by LM, with a warning when it is not gauge12.
+fn auto_positions_model(m: usize, what: &str) -> anyhow::Result<Model> {
+    let (model, why) = if m >= GAUGE12_POSITIONS {
+        return Ok(Model::Gauge12);
+    } else if m >= GAUGE9_POSITIONS {
+        (Model::Gauge9, "the quadratic terms K2 held at zero")
+    } else if m >= SCALE_BIAS_POSITIONS {
+        (
+            Model::ScaleBias,
+            "scale factors and biases only, misalignments taken as zero",
+        )
+    } else {
+        return Err(accelcal::Error::Refused(format!(
+            "{m} {what} are too few for a gravity-norm fit: scale-bias needs \
+             {SCALE_BIAS_POSITIONS}, gauge9 {GAUGE9_POSITIONS}, gauge12 {GAUGE12_POSITIONS}. Add \
+             poses in other orientations, or give known orientations (ux, uy, uz) for \
+             --method turntable"
+        ))
+        .into());
+    };
+    warn(&format!(
+        "{m} {what}: fitting {model} ({why}); gauge12 needs {GAUGE12_POSITIONS}, so {} more \
+         poses",
+        GAUGE12_POSITIONS - m
+    ));
+    Ok(model)
 }
 
 /// A table of the coefficients with their 1σ, for people.
@@ -204,6 +306,10 @@ pub struct LogReadOptions {
     /// Sampling rate in Hz, for a log without a time column.
     #[arg(long)]
     pub(crate) rate: Option<f64>,
+    /// Lines to skip before the table (header or first row); default: any lines of metadata
+    /// before it are found and skipped, and reported.
+    #[arg(long = "skip-rows")]
+    pub(crate) skip_rows: Option<usize>,
 }
 
 impl LogReadOptions {
@@ -213,6 +319,7 @@ impl LogReadOptions {
             format: self.format,
             columns: self.columns.clone(),
             rate: self.rate,
+            skip_rows: self.skip_rows,
         }
     }
 }
@@ -224,7 +331,7 @@ pub struct LogOptions {
     #[command(flatten)]
     pub(crate) read: LogReadOptions,
     /// Length in seconds of the initial rest whose noise is the detector's reference
-    /// (default: the 25th percentile of the whole log).
+    /// (default: the quietest part of the log).
     #[arg(long = "init-static")]
     pub(crate) init_static: Option<f64>,
     /// Draw |a| − g of every interval before and after calibration into this SVG file.
@@ -246,33 +353,19 @@ impl LogOptions {
         self.read.log_format()
     }
 
-    /// True when `input` is to be read as a raw log: any log option is given, or the file has
-    /// no header, or its header has a time column `t`.
-    fn is_log(&self, input: &std::path::Path) -> anyhow::Result<bool> {
-        if self.read.format.is_some()
-            || !self.read.columns.is_empty()
-            || self.read.rate.is_some()
-            || self.init_static.is_some()
-            || self.plot.is_some()
-            || self.verbose
-            || self.sections.is_some()
-        {
-            return Ok(true);
+    /// The option given that only logs have, if any (so the input is a log).
+    fn log_only(&self) -> Option<&'static str> {
+        if self.sections.is_some() {
+            Some("--sections")
+        } else if self.read.rate.is_some() {
+            Some("--rate")
+        } else if self.init_static.is_some() {
+            Some("--init-static")
+        } else if self.read.format == Some(accelcal::io::Format::Text) {
+            Some("--format text")
+        } else {
+            None
         }
-        // The first data line decides; parsing the whole file twice would double the time of
-        // a log calibration.
-        let text = std::fs::read_to_string(input).map_err(|error| accelcal::Error::Io {
-            path: input.to_path_buf(),
-            error,
-        })?;
-        let head: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
-        let table = accelcal::io::Table::parse(
-            &input.display().to_string(),
-            &head,
-            accelcal::io::Format::Auto,
-        )?;
-        let headerless = table.columns.iter().all(|c| c.parse::<usize>().is_ok());
-        Ok(headerless || table.has("t"))
     }
 }
 
@@ -305,8 +398,7 @@ const MIN_SECTION_SAMPLES: usize = 10;
 /// The positions of a log's labelled sections (`--sections COLUMN`).
 fn section_positions(a: &Args, column: &str) -> anyhow::Result<accelcal::Positions> {
     let how = a.log.log_format();
-    let mut table =
-        accelcal::io::Table::read(&a.input, how.format.unwrap_or(accelcal::io::Format::Auto))?;
+    let mut table = accelcal::io::Table::read_with(&a.inputs[0], &how.read_options())?;
     let log = accelcal::io::log::log_from_table(&mut table, &how)?;
     let labels = table.text(column)?;
     let positions =
@@ -314,15 +406,15 @@ fn section_positions(a: &Args, column: &str) -> anyhow::Result<accelcal::Positio
     eprintln!(
         "accelcal: {} labelled sections in column '{column}' of {}",
         positions.len(),
-        a.input.display()
+        a.inputs[0].display()
     );
     Ok(positions)
 }
 
 /// `accelcal calibrate LOG`: detection, the automatic threshold and the weighted LM fit.
 fn calibrate_log(a: &Args) -> anyhow::Result<()> {
-    use accelcal::detect::{DetectOptions, calibrate_log};
-    if !matches!(a.method, Method::Lm) {
+    use accelcal::detect::{DetectOptions, calibrate_log, calibrate_log_auto};
+    if !matches!(a.method, None | Some(Method::Lm)) {
         return usage(
             "a raw log is calibrated with --method lm: the turntable method needs known \
              orientations (a positions file with ux,uy,uz)",
@@ -335,7 +427,10 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
             "--init-static must be a positive number of seconds, not {s}"
         ));
     }
-    let log = accelcal::io::log::read_log(&a.input, &a.log.log_format())?;
+    let (log, preamble) = accelcal::io::log::read_log_noted(&a.inputs[0], &a.log.log_format())?;
+    if let Some(note) = preamble.note(&log.file) {
+        warn(&note);
+    }
     let log = super::gyro_fit::with_gyro_log(log, &a.gyro, &a.log.log_format())?;
     let units = Units {
         output_unit: a.unit.clone(),
@@ -345,8 +440,11 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
         init_static_s: a.log.init_static,
         ..DetectOptions::default()
     };
-    let model = a.model.unwrap_or(Model::Gauge9);
-    let got = calibrate_log(&log, &opts, model, &Coefficients([0.0; COUNT]), &units)?;
+    let fixed = Coefficients([0.0; COUNT]);
+    let got = match a.model.and_then(ModelChoice::fixed) {
+        Some(model) => calibrate_log(&log, &opts, model, &fixed, &units)?,
+        None => calibrate_log_auto(&log, &opts, &fixed, &units)?,
+    };
     for w in &got.warnings {
         warn(w);
     }
@@ -401,7 +499,7 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
             );
         }
     }
-    let gyro = super::gyro_fit::fit(&a.gyro, &log, &got, model)?;
+    let gyro = super::gyro_fit::fit(&a.gyro, &log, &got, cal.model)?;
     let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
     let text = serde_json::to_string_pretty(&json)? + "\n";
     if let Some(plot) = &a.log.plot {
@@ -416,11 +514,14 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
         print_summary(cal);
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
         println!(
-            "  {} static intervals (k = {}): RMS of |a| − g {:.4e} m/s² before, {:.4e} after",
+            "  {} static intervals (k = {}): RMS of |a| − g {:.4e} m/s² before, {:.4e} after; \
+             residuals {:.2} times their noise (χ²/dof {:.2})",
             got.intervals.len(),
             got.k,
             rms(&before),
-            rms(&after)
+            rms(&after),
+            got.chi2.sqrt(),
+            got.chi2
         );
         super::gyro_fit::print_summary(&gyro);
     }

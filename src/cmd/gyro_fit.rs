@@ -57,11 +57,13 @@ pub fn with_gyro_log(mut log: Log, g: &GyroArgs, how: &LogFormat) -> anyhow::Res
         if let Some(j) = (0..t.len()).find(|&j| (t[j] - u[j]).abs() > tol) {
             return Err(accelcal::Error::Input {
                 file,
-                line: other.lines[j],
+                line: other.lines.get(j),
                 column: "t".into(),
                 message: format!(
                     "time {} differs from the log's {} on line {}",
-                    u[j], t[j], log.lines[j]
+                    u[j],
+                    t[j],
+                    log.lines.get(j)
                 ),
             }
             .into());

@@ -2,6 +2,7 @@
 
 pub mod apply;
 pub mod calibrate;
+pub mod calibrate_input;
 pub mod export;
 pub mod gyro_fit;
 pub mod navigate;

@@ -188,7 +188,7 @@ fn sampling_rate(log: &Log, given: Option<f64>) -> anyhow::Result<f64> {
             "{}:{}: time gap of {:.4} s (median step {dt:.4} s): the Allan deviation needs an \
              unbroken record; cut the log at the gap",
             log.file,
-            log.lines[j],
+            log.lines.get(j),
             t[j] - t[j - 1]
         ));
     }
@@ -226,8 +226,8 @@ fn check_static(log: &Log) -> anyhow::Result<()> {
             moving.len(),
             if moving.len() == 1 { "" } else { "es" },
             100.0 * moving_samples as f64 / n as f64,
-            log.lines[a],
-            log.lines[b - 1],
+            log.lines.get(a),
+            log.lines.get(b - 1),
             t[a],
             t[b - 1]
         ));
@@ -250,7 +250,7 @@ fn to_si(log: &mut Log, scale: Option<f64>, cal: Option<&PathBuf>) -> anyhow::Re
                 .try_for_each(|(j, n)| {
                     *n = inv
                         .apply(n)
-                        .map_err(|e| anyhow::anyhow!("{file}:{}: {e}", lines[j]))?
+                        .map_err(|e| anyhow::anyhow!("{file}:{}: {e}", lines.get(j)))?
                         * cal.g_local;
                     Ok::<(), anyhow::Error>(())
                 })?;

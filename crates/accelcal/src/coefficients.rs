@@ -166,6 +166,10 @@ pub enum Model {
     Paper15,
     /// K, A0 and the six misalignments free; K2 = 0 (turntable method only).
     Linear12,
+    /// K and A0 free; E = identity and K2 = 0: the model of 9–11 poses, too few to separate
+    /// misalignments from noise.
+    #[serde(rename = "scale-bias")]
+    ScaleBias,
 }
 
 /// Canonical indices of gauge12's free coefficients.
@@ -173,14 +177,16 @@ const GAUGE12: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 9, 12, 13, 14];
 const GAUGE9: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 9];
 const PAPER15: [usize; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const LINEAR12: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
+const SCALE_BIAS: [usize; 6] = [0, 1, 2, 3, 4, 5];
 
 impl Model {
     /// Every model, in the order the command line lists them.
-    pub const ALL: [Model; 4] = [
+    pub const ALL: [Model; 5] = [
         Model::Gauge12,
         Model::Gauge9,
         Model::Paper15,
         Model::Linear12,
+        Model::ScaleBias,
     ];
 
     /// Canonical indices of the free coefficients.
@@ -190,6 +196,7 @@ impl Model {
             Model::Gauge9 => &GAUGE9,
             Model::Paper15 => &PAPER15,
             Model::Linear12 => &LINEAR12,
+            Model::ScaleBias => &SCALE_BIAS,
         }
     }
 
@@ -206,7 +213,7 @@ impl Model {
     /// True when the model fixes the calibrated frame (upper-triangular E), so that the
     /// gravity norm determines every free coefficient.
     pub fn is_gauge_fixed(self) -> bool {
-        matches!(self, Model::Gauge12 | Model::Gauge9)
+        matches!(self, Model::Gauge12 | Model::Gauge9 | Model::ScaleBias)
     }
 
     /// The command-line and JSON name of the model.
@@ -216,6 +223,7 @@ impl Model {
             Model::Gauge9 => "gauge9",
             Model::Paper15 => "paper15",
             Model::Linear12 => "linear12",
+            Model::ScaleBias => "scale-bias",
         }
     }
 }
@@ -233,7 +241,10 @@ impl FromStr for Model {
             .into_iter()
             .find(|m| m.name() == s)
             .ok_or_else(|| {
-                format!("unknown model '{s}' (expected gauge12, gauge9, paper15 or linear12)")
+                format!(
+                    "unknown model '{s}' (expected gauge12, gauge9, scale-bias, paper15 or \
+                     linear12)"
+                )
             })
     }
 }
@@ -306,5 +317,11 @@ mod tests {
         assert_eq!(Model::Linear12.fixed(), vec![12, 13, 14]);
         assert_eq!("paper15".parse::<Model>(), Ok(Model::Paper15));
         assert!("gauge13".parse::<Model>().is_err());
+        assert_eq!(Model::ScaleBias.fixed(), (6..15).collect::<Vec<_>>());
+        assert_eq!("scale-bias".parse::<Model>(), Ok(Model::ScaleBias));
+        assert_eq!(
+            serde_json::to_string(&Model::ScaleBias).unwrap(),
+            "\"scale-bias\""
+        );
     }
 }

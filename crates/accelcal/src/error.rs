@@ -57,6 +57,11 @@ pub enum Error {
     /// The coefficients cannot calibrate a reading.
     #[error(transparent)]
     Inverse(#[from] InverseError),
+    /// The data were read correctly but cannot support a result (a log that never rests, too
+    /// few static intervals, a fit inconsistent with static data): exit code 1, with what to
+    /// do.
+    #[error("{0}")]
+    Refused(String),
     /// A solver failed to produce a finite result.
     #[error("computation failed: {0}")]
     Computation(String),
@@ -66,7 +71,10 @@ impl Error {
     /// True when the user's input or request is at fault (exit code 2), false when the
     /// computation failed (exit code 1).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Error::Computation(_) | Error::Inverse(_))
+        !matches!(
+            self,
+            Error::Computation(_) | Error::Inverse(_) | Error::Refused(_)
+        )
     }
 }
 

@@ -20,6 +20,7 @@ pub mod schedule;
 pub mod sections;
 pub mod simulate;
 pub mod simulate_log;
+pub mod simulate_motion;
 pub mod solve;
 pub mod strategy;
 pub mod verify;

@@ -163,7 +163,7 @@ fn a_time_gap_is_warned_about_and_splits_the_rest() {
     let t = log.t.as_mut().unwrap();
     t.drain(mid..mid + 200);
     log.accel.drain(mid..mid + 200);
-    log.lines.drain(mid..mid + 200);
+    log.lines.remove(mid..mid + 200);
     let got = calibrate(log).unwrap();
     assert!(
         got.warnings
@@ -221,5 +221,176 @@ fn rests_with_an_axis_stuck_at_full_scale_are_dropped_with_a_warning() {
     let est = got.outcome.calibration.coefficients;
     for k in 0..3 {
         assert!((est.0[k] / c.0[k] - 1.0).abs() < 1e-3);
+    }
+}
+
+/// Issue 10's logs that never rest: each is refused (exit code 1: `Refused`), in words.
+mod never_at_rest {
+    use super::*;
+    use accelcal::simulate_motion::{Motion, simulate_motion};
+
+    fn refused(motion: Motion, seconds: f64) -> String {
+        let log = simulate_motion(
+            &truth(),
+            &motion,
+            seconds,
+            100.0,
+            5e-3,
+            5e-3,
+            &mut noise_rng(11, 0),
+        );
+        for auto in [false, true] {
+            let got = if auto {
+                accelcal::detect::calibrate_log_auto(
+                    &log,
+                    &DetectOptions::default(),
+                    &Coefficients([0.0; COUNT]),
+                    &units(),
+                )
+            } else {
+                calibrate(&log)
+            };
+            match got {
+                Err(e @ accelcal::Error::Refused(_)) => {
+                    assert!(!e.is_bad_input());
+                    if auto {
+                        return e.to_string();
+                    }
+                }
+                Err(e) => panic!("not a refusal: {e}"),
+                Ok(c) => panic!(
+                    "calibrated a moving log: {} intervals, K = {:?}",
+                    c.intervals.len(),
+                    c.outcome.calibration.coefficients.k()
+                ),
+            }
+        }
+        unreachable!()
+    }
+
+    #[test]
+    fn a_wandering_vibrating_log_is_refused() {
+        let e = refused(
+            Motion::Wander {
+                rate_rms: 0.2,
+                tau_s: 2.0,
+                vibration_ms2: 0.5,
+            },
+            600.0,
+        );
+        println!("{e}");
+        assert!(
+            e.contains("never rests") && e.contains("quietest part"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_tumbling_log_is_refused() {
+        let e = refused(
+            Motion::Tumble {
+                rate: 1.0,
+                axis: Vector3::new(1.0, 1.0, 0.0),
+            },
+            120.0,
+        );
+        println!("{e}");
+        assert!(e.contains("never rests"), "{e}");
+    }
+
+    #[test]
+    fn a_log_held_by_a_hand_that_never_rests_is_refused() {
+        // Slow drift (0.05 rad/s) under a light tremor: quiet enough in g, but it turns.
+        let e = refused(
+            Motion::Wander {
+                rate_rms: 0.05,
+                tau_s: 3.0,
+                vibration_ms2: 0.05,
+            },
+            300.0,
+        );
+        println!("{e}");
+        assert!(
+            e.contains("never rests") || e.contains("too few static intervals"),
+            "{e}"
+        );
+    }
+}
+
+/// Few poses (issue 10): 10 rests calibrate with scale-bias and a warning, K and A0 within
+/// 3σ of the truth; 7 rests are refused with the intervals found and the directions missing.
+mod few_poses {
+    use super::*;
+    use accelcal::detect::calibrate_log_auto;
+
+    /// A sensor without misalignment, so that scale-bias describes it exactly.
+    fn scale_bias_truth() -> Coefficients {
+        let mut c = Coefficients([0.0; COUNT]);
+        c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+        c
+    }
+
+    fn log(rests: usize, seed: u64) -> Log {
+        let mut s = spec(seed, true);
+        s.static_s.truncate(rests);
+        simulate_log(&scale_bias_truth(), &s, &mut noise_rng(seed, 0)).log
+    }
+
+    /// The issue's 10-pose log (seed 1): every K and A0 within 3σ. Over five seeds the 30
+    /// normalized errors must look like N(0, 1): none beyond 3.5 (each 5·10⁻⁴ likely) and an
+    /// RMS below 1.5 (seed 2 gives A0z at −3.0σ, so 3σ on every seed would be a coin toss).
+    #[test]
+    fn ten_poses_calibrate_with_scale_bias_within_three_sigma() {
+        let mut all = Vec::new();
+        for seed in 1..=5 {
+            let got = calibrate_log_auto(
+                &log(10, seed),
+                &DetectOptions::default(),
+                &Coefficients([0.0; COUNT]),
+                &units(),
+            )
+            .unwrap();
+            let cal = &got.outcome.calibration;
+            assert_eq!(cal.model, Model::ScaleBias);
+            assert_eq!(got.intervals.len(), 10);
+            assert!(
+                got.warnings
+                    .iter()
+                    .any(|w| w.contains("scale-bias") && w.contains("2 more poses")),
+                "{:?}",
+                got.warnings
+            );
+            for k in 0..6 {
+                let (est, sd) = (cal.coefficients.0[k], cal.std[k].unwrap());
+                let z = (est - scale_bias_truth().0[k]) / sd;
+                println!(
+                    "seed {seed} {}: {est:.6} ± {sd:.2e} (z = {z:+.2})",
+                    NAMES[k]
+                );
+                let limit = if seed == 1 { 3.0 } else { 3.5 };
+                assert!(z.abs() < limit, "seed {seed} {}: z = {z}", NAMES[k]);
+                all.push(z);
+            }
+        }
+        let rms = (all.iter().map(|z| z * z).sum::<f64>() / all.len() as f64).sqrt();
+        println!("RMS of the 30 normalized errors: {rms:.2}");
+        assert!(rms < 1.5, "{rms}");
+    }
+
+    #[test]
+    fn seven_poses_are_refused_with_the_intervals_listed() {
+        let e = calibrate_log_auto(
+            &log(7, 2),
+            &DetectOptions::default(),
+            &Coefficients([0.0; COUNT]),
+            &units(),
+        )
+        .unwrap_err();
+        let text = e.to_string();
+        println!("{text}");
+        assert!(matches!(e, accelcal::Error::Refused(_)));
+        assert!(text.contains("too few static intervals"), "{text}");
+        assert_eq!(text.matches("gravity along").count(), 7, "{text}");
+        assert!(text.contains("Directions with no pose yet"), "{text}");
     }
 }

@@ -2,12 +2,21 @@
 //! by the interval standard errors, and keep the k with the smallest normalized cost
 //! Σδ²/(m − p). imu_tk minimizes the plain Σδ², which a smaller set of intervals always wins;
 //! dividing by the degrees of freedom compares the fits on equal terms.
+//!
+//! After the fit, a goodness-of-fit check compares each interval's residual δ with its
+//! standard deviation from the interval's standard errors: intervals far off (more than
+//! [`OUTLIER_Z`] robust deviations) are dropped and the fit redone, and a fit still
+//! inconsistent with static data ([`CHI2_MAX`], [`RESIDUAL_MAX_G`]) is refused, naming the
+//! worst intervals. [`calibrate_log_auto`] picks the model the intervals can carry.
 
 use super::{DetectOptions, Detector, Interval, positions_of};
 use crate::coefficients::{Coefficients, Model};
 use crate::error::{Error, Result};
 use crate::io::log::Log;
+use crate::model::Inverse;
+use crate::residual::noise_gain;
 use crate::strategy::direct::{Outcome, Units, calibrate_lm};
+use nalgebra::Vector3;
 
 /// What one threshold factor k gave.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,54 +45,154 @@ pub struct LogCalibration {
     pub intervals: Vec<Interval>,
     /// Intervals dropped at the chosen k because an axis was stuck at full scale, with the axis.
     pub stuck: Vec<(Interval, usize)>,
+    /// Intervals dropped at the chosen k because they failed the absolute stillness test.
+    pub moving: Vec<(Interval, String)>,
+    /// Intervals dropped by the goodness-of-fit check, with their normalized residual.
+    pub outliers: Vec<(Interval, f64)>,
+    /// Σz²/(m − p) of the final fit, z = δ over its standard deviation from the intervals'
+    /// standard errors: about 1 for static data that the model describes. Below 1 the
+    /// calibration's 1σ are widened to what the noise allows.
+    pub chi2: f64,
     /// Every k tried.
     pub trials: Vec<KTrial>,
     /// ς_ref of the accelerometer (sensor units²).
     pub reference: f64,
     /// ς_ref of the gyroscope, when there is one.
     pub gyro_reference: Option<f64>,
-    /// Everything the user should be told: gaps, stuck axes, the fit's warnings.
+    /// Everything the user should be told: gaps, stuck axes, dropped intervals, the fit's
+    /// warnings.
     pub warnings: Vec<String>,
 }
 
-/// Detects the static intervals of `log` at every k of `opts`, calibrates `model` by LM on
-/// each interval set, and returns the calibration of the k with the smallest Σδ²/(m − p).
-/// Fewer than p + 3 intervals at every k is an error that lists the counts found at each k.
-pub fn calibrate_log(
-    log: &Log,
+/// An interval whose normalized residual is this many robust deviations (1.4826·MAD, at least
+/// 1) from the median is an outlier: 5 is crossed by Gaussian noise about once in 10⁶.
+pub const OUTLIER_Z: f64 = 5.0;
+/// A fit is inconsistent with static data when Σz²/(m − p) exceeds this (the residuals are
+/// 10× what the intervals' noise explains; the recordings in data/ give 0.5–6) …
+pub const CHI2_MAX: f64 = 100.0;
+/// … and the RMS of |a| − 1 exceeds this (g): below it the fit is good enough for any use,
+/// however small the standard errors.
+pub const RESIDUAL_MAX_G: f64 = 2e-3;
+/// Fewest intervals gauge9 is fitted on (p + 3), and scale-bias.
+const GAUGE9_MIN: usize = 12;
+const SCALE_BIAS_MIN: usize = 9;
+
+/// The normalized residuals z_j = δ_j / sd_j of `intervals` under `c`.
+pub fn normalized_residuals(c: &Coefficients, intervals: &[Interval]) -> Result<Vec<f64>> {
+    let inv = Inverse::new(c)?;
+    intervals
+        .iter()
+        .map(|iv| {
+            let a = inv.apply(&iv.mean)?;
+            let gain = noise_gain(&inv, &a)
+                .ok_or_else(|| Error::Computation("the model is singular here".into()))?;
+            let sd = gain.component_mul(&iv.se).norm().max(f64::MIN_POSITIVE);
+            Ok((a.norm_squared() - 1.0) / sd)
+        })
+        .collect()
+}
+
+/// Median of `v` (not empty).
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    let mid = v.len() / 2;
+    *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Indices of the outliers among `z`, worst first.
+fn outliers(z: &[f64]) -> Vec<usize> {
+    let mid = median(z);
+    let mad: Vec<f64> = z.iter().map(|v| (v - mid).abs()).collect();
+    let scale = (1.4826 * median(&mad)).max(1.0);
+    let mut out: Vec<usize> = (0..z.len())
+        .filter(|&j| (z[j] - mid).abs() > OUTLIER_Z * scale)
+        .collect();
+    out.sort_by(|&a, &b| (z[b] - mid).abs().total_cmp(&(z[a] - mid).abs()));
+    out
+}
+
+/// A time span and the direction of gravity in the sensor's axes, for messages.
+fn describe(iv: &Interval) -> String {
+    let u = iv.mean.normalize();
+    format!(
+        "{:.1}–{:.1} s, gravity along ({:+.2}, {:+.2}, {:+.2})",
+        iv.t_start, iv.t_end, u.x, u.y, u.z
+    )
+}
+
+/// The directions of the six axes and the eight diagonals that no interval points near (30°),
+/// in words: the poses to add.
+pub fn missing_directions(intervals: &[Interval]) -> Vec<String> {
+    let mut wanted: Vec<(String, Vector3<f64>)> = Vec::new();
+    for (axis, name) in ["x", "y", "z"].iter().enumerate() {
+        for sign in [1.0, -1.0] {
+            let mut v = Vector3::zeros();
+            v[axis] = sign;
+            wanted.push((format!("{}{name}", if sign > 0.0 { "+" } else { "-" }), v));
+        }
+    }
+    for sx in [1.0, -1.0] {
+        for sy in [1.0, -1.0] {
+            for sz in [1.0, -1.0] {
+                let s = |v: f64| if v > 0.0 { '+' } else { '-' };
+                wanted.push((
+                    format!("({}x{}y{}z)", s(sx), s(sy), s(sz)),
+                    Vector3::new(sx, sy, sz).normalize(),
+                ));
+            }
+        }
+    }
+    let near = 30f64.to_radians().cos();
+    wanted
+        .into_iter()
+        .filter(|(_, d)| intervals.iter().all(|iv| iv.mean.normalize().dot(d) < near))
+        .map(|(name, _)| name)
+        .collect()
+}
+
+/// What the search over k found for one model.
+struct Search {
+    trials: Vec<KTrial>,
+    best: Option<Best>,
+    most: Vec<Interval>,
+}
+
+struct Best {
+    k: f64,
+    detection: super::Detection,
+    outcome: Outcome,
+}
+
+/// Detects at every k and fits `model` where there are enough intervals; keeps the smallest
+/// normalized cost.
+fn search(
+    detector: &Detector,
     opts: &DetectOptions,
     model: Model,
     fixed_values: &Coefficients,
     units: &Units,
-) -> Result<LogCalibration> {
-    if model == Model::Linear12 {
-        return Err(Error::Data(
-            "linear12 needs known orientations (the turntable method); a hand-turned log is \
-             calibrated with gauge9 or gauge12"
-                .into(),
-        ));
-    }
-    if opts.ks.is_empty() {
-        return Err(Error::Data("no threshold factor k to try".into()));
-    }
-    let detector = Detector::new(log, opts)?;
+) -> Search {
     let p = model.dim().min(Model::Gauge12.dim());
     let mut trials = Vec::with_capacity(opts.ks.len());
-    type Fit = (Vec<Interval>, Vec<(Interval, usize)>, Outcome, f64);
-    let mut best: Option<(f64, Fit)> = None;
+    let mut best: Option<(f64, Best)> = None;
+    let mut most: Vec<Interval> = Vec::new();
     let mut previous: Option<(Vec<Interval>, Option<f64>, Option<String>)> = None;
     for &k in &opts.ks {
-        let (kept, stuck) = detector.intervals(k);
+        let detection = detector.detect(k);
+        let kept = &detection.kept;
+        if kept.len() > most.len() {
+            most = kept.clone();
+        }
         let mut trial = KTrial {
             k,
             intervals: kept.len(),
-            stuck: stuck.len(),
+            stuck: detection.stuck.len(),
             cost: None,
             note: None,
         };
         // Neighbouring k often find the very same intervals: the fit would be the same too.
         if let Some((prev, cost, note)) = &previous
-            && *prev == kept
+            && prev == kept
         {
             trial.cost = *cost;
             trial.note = note.clone();
@@ -93,27 +202,210 @@ pub fn calibrate_log(
         if kept.len() < p + 3 {
             trial.note = Some(format!("{} intervals, {} needed", kept.len(), p + 3));
         } else {
-            match calibrate_lm(&positions_of(&kept), model, fixed_values, units) {
+            match calibrate_lm(&positions_of(kept), model, fixed_values, units) {
                 Ok(outcome) => {
                     let m = kept.len() as f64;
                     let fit = &outcome.calibration.fit;
                     let cost = fit.sigma * fit.sigma * (m - 1.0) / (m - p as f64);
                     trial.cost = Some(cost);
                     if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-                        best = Some((cost, (kept.clone(), stuck, outcome, k)));
+                        best = Some((
+                            cost,
+                            Best {
+                                k,
+                                detection: detection.clone(),
+                                outcome,
+                            },
+                        ));
                     }
                 }
                 Err(e) => trial.note = Some(e.to_string()),
             }
         }
-        previous = Some((kept, trial.cost, trial.note.clone()));
+        previous = Some((kept.clone(), trial.cost, trial.note.clone()));
         trials.push(trial);
     }
-    let Some((_, (intervals, stuck, outcome, k))) = best else {
-        return Err(too_few(log, opts, model, p, &trials));
+    Search {
+        trials,
+        best: best.map(|(_, b)| b),
+        most,
+    }
+}
+
+/// Detects the static intervals of `log` at every k of `opts`, calibrates `model` by LM on
+/// each interval set, and returns the calibration of the k with the smallest Σδ²/(m − p),
+/// after the goodness-of-fit check. Fewer than p + 3 intervals at every k is an error that
+/// lists the intervals found and the directions missing.
+pub fn calibrate_log(
+    log: &Log,
+    opts: &DetectOptions,
+    model: Model,
+    fixed_values: &Coefficients,
+    units: &Units,
+) -> Result<LogCalibration> {
+    check_model(model)?;
+    let detector = Detector::new(log, opts)?;
+    let found = search(&detector, opts, model, fixed_values, units);
+    finish(
+        log,
+        opts,
+        &detector,
+        model,
+        found,
+        fixed_values,
+        units,
+        None,
+    )
+}
+
+/// As [`calibrate_log`] with the model the intervals can carry: gauge9 when some k gives at
+/// least 12 intervals that determine it, else scale-bias (K and A0) with 9–11 intervals and a
+/// warning that says why and how many more poses gauge9 needs, else an error listing the
+/// intervals found and the directions missing.
+pub fn calibrate_log_auto(
+    log: &Log,
+    opts: &DetectOptions,
+    fixed_values: &Coefficients,
+    units: &Units,
+) -> Result<LogCalibration> {
+    check_model(Model::Gauge9)?;
+    let detector = Detector::new(log, opts)?;
+    let gauge9 = search(&detector, opts, Model::Gauge9, fixed_values, units);
+    if gauge9.best.is_some() {
+        return finish(
+            log,
+            opts,
+            &detector,
+            Model::Gauge9,
+            gauge9,
+            fixed_values,
+            units,
+            None,
+        );
+    }
+    let found = search(&detector, opts, Model::ScaleBias, fixed_values, units);
+    let m = found.best.as_ref().map_or(0, |b| b.detection.kept.len());
+    let why = if gauge9.most.len() >= GAUGE9_MIN {
+        format!(
+            "{} intervals, but they do not determine gauge9's misalignments (add poses in the \
+             missing directions: {})",
+            gauge9.most.len(),
+            missing_directions(&gauge9.most).join(", ")
+        )
+    } else {
+        format!(
+            "{m} static intervals are too few for gauge9, which needs {GAUGE9_MIN}: record {} \
+             more poses",
+            GAUGE9_MIN - m.min(GAUGE9_MIN)
+        )
     };
+    let warning = format!(
+        "{}: calibrated with scale-bias (scale factors and biases; misalignments taken as \
+         zero): {why}",
+        log.file
+    );
+    finish(
+        log,
+        opts,
+        &detector,
+        Model::ScaleBias,
+        found,
+        fixed_values,
+        units,
+        Some(warning),
+    )
+}
+
+fn check_model(model: Model) -> Result<()> {
+    if model == Model::Linear12 {
+        return Err(Error::Data(
+            "linear12 needs known orientations (the turntable method); a hand-turned log is \
+             calibrated with gauge9, gauge12 or scale-bias"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The goodness-of-fit check on the best fit, and the result with its warnings.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    log: &Log,
+    opts: &DetectOptions,
+    detector: &Detector,
+    model: Model,
+    found: Search,
+    fixed_values: &Coefficients,
+    units: &Units,
+    model_warning: Option<String>,
+) -> Result<LogCalibration> {
+    let p = model.dim().min(Model::Gauge12.dim());
+    let Some(best) = found.best else {
+        return Err(too_few(log, opts, model, p, &found.trials, &found.most));
+    };
+    let Best {
+        k,
+        detection,
+        mut outcome,
+    } = best;
+    let mut intervals = detection.kept.clone();
+    let mut dropped: Vec<(Interval, f64)> = Vec::new();
+    // Drop outliers and refit while there are any and enough intervals stay.
+    let mut z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
+    loop {
+        let out = outliers(&z);
+        if out.is_empty() || intervals.len() - out.len() < p + 3 {
+            break;
+        }
+        let mut keep = vec![true; intervals.len()];
+        for &j in &out {
+            keep[j] = false;
+            dropped.push((intervals[j], z[j]));
+        }
+        let mut j = 0;
+        intervals.retain(|_| {
+            j += 1;
+            keep[j - 1]
+        });
+        outcome = calibrate_lm(&positions_of(&intervals), model, fixed_values, units)?;
+        z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
+    }
+    let m = intervals.len();
+    let chi2 = z.iter().map(|v| v * v).sum::<f64>() / (m - p) as f64;
+    let rms = outcome.calibration.fit.residual_rms_g;
+    if chi2 > CHI2_MAX && rms > RESIDUAL_MAX_G {
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&a, &b| z[b].abs().total_cmp(&z[a].abs()));
+        let worst: Vec<String> = order
+            .iter()
+            .take(3)
+            .map(|&j| {
+                format!(
+                    "{} ({:.0} standard deviations off)",
+                    describe(&intervals[j]),
+                    z[j].abs()
+                )
+            })
+            .collect();
+        return Err(Error::Refused(format!(
+            "{}: the static intervals do not fit one sensor at rest: |a| − 1 has an RMS of \
+             {rms:.4} g, {:.0} times what their noise explains. The sensor probably moved during \
+             the rests, or the readings saturate or are in wrong units. Worst intervals: {}",
+            log.file,
+            chi2.sqrt(),
+            worst.join("; ")
+        )));
+    }
+    // The 1σ come from the residual variance; with a few degrees of freedom it can fall well
+    // below what the intervals' noise allows (χ² < 1 by chance): never claim less than that.
+    if chi2 > 0.0 && chi2 < 1.0 {
+        for s in outcome.calibration.std.iter_mut().flatten() {
+            *s /= chi2.sqrt();
+        }
+    }
     let mut warnings = detector.warnings.clone();
-    for (interval, axis) in &stuck {
+    warnings.extend(model_warning);
+    for (interval, axis) in &detection.stuck {
         warnings.push(format!(
             "{}: static interval {:.2}–{:.2} s dropped: axis {} is stuck at full scale \
              ({})",
@@ -124,13 +416,31 @@ pub fn calibrate_log(
             interval.mean[*axis]
         ));
     }
+    for (interval, why) in &detection.moving {
+        warnings.push(format!(
+            "interval {:.2}–{:.2} s dropped: {why}",
+            interval.t_start, interval.t_end
+        ));
+    }
+    for (interval, zj) in &dropped {
+        warnings.push(format!(
+            "{}: interval {} dropped by the goodness-of-fit check: its residual is {:.0} \
+             standard deviations off the others (the sensor probably moved)",
+            log.file,
+            describe(interval),
+            zj.abs()
+        ));
+    }
     warnings.extend(outcome.warnings.iter().cloned());
     Ok(LogCalibration {
         outcome,
         k,
         intervals,
-        stuck,
-        trials,
+        stuck: detection.stuck,
+        moving: detection.moving,
+        outliers: dropped,
+        chi2,
+        trials: found.trials,
         reference: detector.reference(),
         gyro_reference: detector.gyro_reference(),
         warnings,
@@ -138,7 +448,26 @@ pub fn calibrate_log(
 }
 
 /// The error for a log in which no k found enough intervals (or no fit succeeded).
-fn too_few(log: &Log, opts: &DetectOptions, model: Model, p: usize, trials: &[KTrial]) -> Error {
+fn too_few(
+    log: &Log,
+    opts: &DetectOptions,
+    model: Model,
+    p: usize,
+    trials: &[KTrial],
+    most: &[Interval],
+) -> Error {
+    let enough = trials.iter().any(|t| t.intervals >= p + 3);
+    if enough {
+        let notes: Vec<String> = trials
+            .iter()
+            .filter_map(|t| t.note.as_ref().map(|n| format!("k={}: {n}", t.k)))
+            .collect();
+        return Error::Refused(format!(
+            "{}: no static-interval set could be calibrated with {model}: {}",
+            log.file,
+            notes.join("; ")
+        ));
+    }
     let counts: Vec<String> = trials
         .iter()
         .map(|t| {
@@ -149,25 +478,30 @@ fn too_few(log: &Log, opts: &DetectOptions, model: Model, p: usize, trials: &[KT
             }
         })
         .collect();
-    let enough = trials.iter().any(|t| t.intervals >= p + 3);
-    if enough {
-        let notes: Vec<String> = trials
-            .iter()
-            .filter_map(|t| t.note.as_ref().map(|n| format!("k={}: {n}", t.k)))
-            .collect();
-        return Error::Data(format!(
-            "{}: no static-interval set could be calibrated with {model}: {}",
-            log.file,
-            notes.join("; ")
-        ));
-    }
-    Error::Data(format!(
-        "{}: too few static intervals for {model} ({p} free coefficients need at least {}); \
-         found {}. Hold the sensor still in more, different orientations, each for at least \
-         {} s",
+    let listed: Vec<String> = most
+        .iter()
+        .enumerate()
+        .map(|(j, iv)| format!("  {:>2}. {}", j + 1, describe(iv)))
+        .collect();
+    let missing = missing_directions(most);
+    Error::Refused(format!(
+        "{}: too few static intervals for {model} ({p} free coefficients need at least {}; \
+         scale-bias needs {SCALE_BIAS_MIN}); found {}. The intervals found:\n{}\nDirections \
+         with no pose yet: {}. Hold the sensor still in more, different orientations, each \
+         for at least {} s",
         log.file,
         p + 3,
         counts.join(", "),
+        if listed.is_empty() {
+            "  (none)".to_string()
+        } else {
+            listed.join("\n")
+        },
+        if missing.is_empty() {
+            "none".to_string()
+        } else {
+            missing.join(", ")
+        },
         opts.min_interval_s
     ))
 }

@@ -1,8 +1,13 @@
 //! Static intervals of a raw log (SPEC §6.3).
 //!
 //! A sample is quiet when ς, the norm of the per-axis variances over a centred window
-//! (default 1 s), is below k·ς_ref. ς_ref is the median of ς over the initial rest
-//! (`init_static_s`) or the 25th percentile over the whole log. A run of quiet window centres
+//! (default 1 s), is below k·ς_ref. ς_ref is the rest noise of the quietest part of the log
+//! (or of the initial rest, `init_static_s`), which must be quiet in absolute terms
+//! ([`stillness`]): a log that never rests is an error, not a log whose calmest stretch is
+//! called static. With a gyroscope, a window whose mean rotation rate (less the rest bias) is
+//! above [`stillness::GYRO_K`] rest-noise deviations is never quiet, and every interval found
+//! must pass the absolute stillness test of [`stillness::check_static`] or it is dropped
+//! (and reported). A run of quiet window centres
 //! certifies every sample of those windows, so an interval spans the run widened by half a
 //! window on each side; that puts its edges where the motion starts to show instead of half a
 //! window inside.
@@ -21,12 +26,13 @@
 pub mod choose;
 pub mod stillness;
 
-pub use choose::{KTrial, LogCalibration, calibrate_log};
+pub use choose::{KTrial, LogCalibration, calibrate_log, calibrate_log_auto};
 
 use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
 use crate::positions::{Position, Positions};
 use nalgebra::Vector3;
+use stillness::{RestNoise, StillnessOptions, check_static_at, rest_noise};
 
 /// Settings of the detector.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,11 +41,13 @@ pub struct DetectOptions {
     pub window_s: f64,
     /// Shortest static interval kept (s).
     pub min_interval_s: f64,
-    /// Length of the initial rest (s) whose median ς is the reference; None: the 25th
-    /// percentile of ς over the whole log.
+    /// Length of the initial rest (s) whose noise is the reference; None: the quietest part
+    /// of the log.
     pub init_static_s: Option<f64>,
     /// The threshold factors k to try.
     pub ks: Vec<f64>,
+    /// The absolute stillness limits.
+    pub stillness: StillnessOptions,
 }
 
 impl Default for DetectOptions {
@@ -49,6 +57,7 @@ impl Default for DetectOptions {
             min_interval_s: 1.0,
             init_static_s: None,
             ks: (2..=10).map(f64::from).collect(),
+            stillness: StillnessOptions::default(),
         }
     }
 }
@@ -123,38 +132,50 @@ pub fn positions_of(intervals: &[Interval]) -> Positions {
 /// ς of one sensor over the log: computed once, thresholded for every k.
 #[derive(Clone, Debug)]
 struct Activity {
-    /// ς at each window centre; +∞ where the window does not fit in the log or spans a gap.
-    sigma: Vec<f64>,
+    /// ς at each window centre; +∞ where the window does not fit in the log, spans a gap, or
+    /// (for the accelerometer) the gyroscope turns. f32: a threshold needs no more, and it
+    /// halves the detector's memory on long logs.
+    sigma: Vec<f32>,
     /// ς_ref.
     reference: f64,
 }
 
-/// ς (norm of the per-axis variances over the window of 2·half + 1 samples centred on each
-/// sample) from prefix sums, so the cost is O(n) whatever the window. Values are offset by the
-/// first sample so that the sums of squares do not cancel catastrophically.
-fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec<f64> {
+/// Calls `each(i, sum, sum of squares)` for every window of 2·half + 1 samples centred on a
+/// sample i that does not span a gap, with the sums of the samples offset by the first one (so
+/// that they do not cancel catastrophically). Running sums, recomputed exactly every 4096
+/// windows so that rounding cannot accumulate: O(n) whatever the window, and no memory per
+/// sample.
+fn sliding(
+    samples: &[Vector3<f64>],
+    half: usize,
+    gaps: &[usize],
+    mut each: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+) {
     let n = samples.len();
-    let offset = samples[0];
-    let mut s1 = Vec::with_capacity(n + 1);
-    let mut s2 = Vec::with_capacity(n + 1);
-    s1.push(Vector3::zeros());
-    s2.push(Vector3::zeros());
-    for (j, x) in samples.iter().enumerate() {
-        let d = x - offset;
-        s1.push(s1[j] + d);
-        s2.push(s2[j] + d.component_mul(&d));
+    if n < 2 * half + 1 {
+        return;
     }
-    let width = 2 * half + 1;
-    let w = width as f64;
-    let mut sigma = vec![f64::INFINITY; n];
+    let offset = samples[0];
+    let d = |j: usize| samples[j] - offset;
+    let exact = |lo: usize, hi: usize| {
+        (lo..hi).fold((Vector3::zeros(), Vector3::zeros()), |(s1, s2), j| {
+            let x = d(j);
+            (s1 + x, s2 + x.component_mul(&x))
+        })
+    };
+    let (mut s1, mut s2) = exact(0, 2 * half + 1);
     let mut next_gap = 0;
-    for (i, out) in sigma
-        .iter_mut()
-        .enumerate()
-        .take(n.saturating_sub(half))
-        .skip(half)
-    {
+    for i in half..n - half {
         let (lo, hi) = (i - half, i + half + 1);
+        if i > half {
+            if (i - half) % 4096 == 0 {
+                (s1, s2) = exact(lo, hi);
+            } else {
+                let (old, new) = (d(lo - 1), d(hi - 1));
+                s1 += new - old;
+                s2 += new.component_mul(&new) - old.component_mul(&old);
+            }
+        }
         // A gap lies between samples g − 1 and g; the window lo..hi spans it if lo < g < hi.
         while next_gap < gaps.len() && gaps[next_gap] <= lo {
             next_gap += 1;
@@ -162,21 +183,30 @@ fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec
         if next_gap < gaps.len() && gaps[next_gap] < hi {
             continue;
         }
-        let sum = s1[hi] - s1[lo];
-        let var = (s2[hi] - s2[lo] - sum.component_mul(&sum) / w) / (w - 1.0);
-        *out = var.map(|v| v.max(0.0)).norm();
+        each(i, s1, s2);
     }
+}
+
+/// ς (norm of the per-axis variances over the window of 2·half + 1 samples centred on each
+/// sample); +∞ where there is no such window.
+fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec<f32> {
+    let w = (2 * half + 1) as f64;
+    let mut sigma = vec![f32::INFINITY; samples.len()];
+    sliding(samples, half, gaps, |i, s1, s2| {
+        let var = (s2 - s1.component_mul(&s1) / w) / (w - 1.0);
+        sigma[i] = var.map(|v| v.max(0.0)).norm() as f32;
+    });
     sigma
 }
 
 /// The q-quantile (0..1) of the finite values of `values`, None when there are none.
-fn quantile(values: &[f64], q: f64) -> Option<f64> {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+fn quantile(values: &[f32], q: f64) -> Option<f64> {
+    let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return None;
     }
     let k = ((v.len() - 1) as f64 * q).round() as usize;
-    Some(*v.select_nth_unstable_by(k, f64::total_cmp).1)
+    Some(f64::from(*v.select_nth_unstable_by(k, f32::total_cmp).1))
 }
 
 /// Everything about a log that does not depend on k: its ς series and references, the gaps,
@@ -193,6 +223,19 @@ pub struct Detector<'a> {
     extremes: [(f64, f64); 3],
     /// Things the user should know about the log itself (gaps).
     pub warnings: Vec<String>,
+    rest: RestNoise,
+    stillness: StillnessOptions,
+}
+
+/// What the detector found at one threshold factor.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Detection {
+    /// The static intervals, in time order.
+    pub kept: Vec<Interval>,
+    /// Intervals dropped because an axis is stuck at full scale, with the axis.
+    pub stuck: Vec<(Interval, usize)>,
+    /// Intervals dropped because they fail the absolute stillness test, with why.
+    pub moving: Vec<(Interval, String)>,
 }
 
 /// Gaps: steps longer than this many median steps. Real loggers jitter by tens of percent;
@@ -245,7 +288,7 @@ impl<'a> Detector<'a> {
             warnings.push(format!(
                 "{}:{}: time gap of {:.3} s (median step {:.4} s): no static interval spans it",
                 log.file,
-                log.lines[g],
+                log.lines.get(g),
                 t[g] - t[g - 1],
                 dt
             ));
@@ -253,45 +296,52 @@ impl<'a> Detector<'a> {
         if gaps.len() > 5 {
             warnings.push(format!("{}: {} time gaps in all", log.file, gaps.len()));
         }
-        let make = |samples: &[Vector3<f64>]| -> Result<Activity> {
-            let sigma = activity_series(samples, half, &gaps);
-            let reference = match opts.init_static_s {
-                Some(rest) => {
-                    let centres: Vec<f64> = (0..n)
-                        .take_while(|&i| t[i] - t[0] + (half as f64 + 0.5) * dt <= rest)
-                        .map(|i| sigma[i])
-                        .collect();
-                    quantile(&centres, 0.5).ok_or_else(|| {
-                        Error::Data(format!(
-                            "--init-static {rest} s holds no whole detector window of {} s",
-                            opts.window_s
-                        ))
-                    })?
-                }
-                None => quantile(&sigma, 0.25).ok_or_else(|| {
-                    Error::Data(format!(
-                        "{}: no window of {} s without a time gap",
-                        log.file, opts.window_s
-                    ))
-                })?,
-            };
-            if !(reference > 0.0) {
-                // Noise-free or fully quantized data: any change is motion.
-                return Ok(Activity {
-                    sigma,
-                    reference: f64::MIN_POSITIVE,
-                });
+        // The rest noise: of the initial rest when the user gives one, else of the quietest
+        // part of the log; either must be quiet in g (a log that never rests is refused here).
+        let initial = match opts.init_static_s {
+            Some(rest) if rest > duration => {
+                return Err(Error::Data(format!(
+                    "{}: --init-static {rest} s is longer than the log ({duration:.2} s)",
+                    log.file
+                )));
             }
-            Ok(Activity { sigma, reference })
+            Some(rest) => Some(0..(0..n).take_while(|&i| t[i] - t[0] < rest).count()),
+            None => None,
         };
-        let accel = make(&log.accel)?;
-        let gyro = match &log.gyro {
-            Some(g) => {
-                let mut gyro = make(g)?;
+        let rest = rest_noise(log, initial, &opts.stillness)?;
+        let mut accel = Activity {
+            sigma: activity_series(&log.accel, half, &gaps),
+            // Noise-free or fully quantized data has no rest noise: any change is motion.
+            reference: rest
+                .accel_sd
+                .component_mul(&rest.accel_sd)
+                .norm()
+                .max(f64::MIN_POSITIVE),
+        };
+        let gyro = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
+            (Some(g), Some(bias), Some(sd)) => {
+                // A window that turns faster than GYRO_K rest deviations is not quiet at any k.
+                let w = (2 * half + 1) as f64;
+                let offset = g[0];
+                let limit = opts.stillness.gyro_k;
+                sliding(g, half, &gaps, |i, s1, _| {
+                    let mean = s1 / w + offset;
+                    let turning = (0..3)
+                        .any(|a| (mean[a] - bias[a]).abs() > limit * sd[a].max(f64::MIN_POSITIVE));
+                    if turning {
+                        accel.sigma[i] = f32::INFINITY;
+                    }
+                });
+                let mut gyro = Activity {
+                    sigma: activity_series(g, half, &gaps),
+                    reference: sd.component_mul(sd).norm().max(f64::MIN_POSITIVE),
+                };
                 if opts.init_static_s.is_none() {
+                    // The gyroscope's noise varies between rests far more than the
+                    // accelerometer's: its ς reference is its median over every quiet sample.
                     let k_min = opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
-                    let rests: Vec<f64> = (0..n)
-                        .filter(|&i| accel.sigma[i] < k_min * accel.reference)
+                    let rests: Vec<f32> = (0..n)
+                        .filter(|&i| f64::from(accel.sigma[i]) < k_min * accel.reference)
                         .map(|i| gyro.sigma[i])
                         .collect();
                     if let Some(r) = quantile(&rests, 0.5).filter(|r| *r > 0.0) {
@@ -300,7 +350,7 @@ impl<'a> Detector<'a> {
                 }
                 Some(gyro)
             }
-            None => None,
+            _ => None,
         };
         let mut extremes = [(0.0, 0.0); 3];
         for (axis, e) in extremes.iter_mut().enumerate() {
@@ -320,7 +370,14 @@ impl<'a> Detector<'a> {
             gyro,
             extremes,
             warnings,
+            rest,
+            stillness: opts.stillness.clone(),
         })
+    }
+
+    /// The rest noise the detector judges stillness by.
+    pub fn rest(&self) -> &RestNoise {
+        &self.rest
     }
 
     /// ς_ref of the accelerometer (sensor units²).
@@ -339,13 +396,13 @@ impl<'a> Detector<'a> {
     }
 
     fn quiet(&self, i: usize, k: f64) -> bool {
-        self.accel.sigma[i] < k * self.accel.reference
+        f64::from(self.accel.sigma[i]) < k * self.accel.reference
     }
 
     fn gyro_quiet(&self, i: usize, k: f64) -> bool {
         self.gyro
             .as_ref()
-            .is_none_or(|g| g.sigma[i] < k * g.reference)
+            .is_none_or(|g| f64::from(g.sigma[i]) < k * g.reference)
     }
 
     /// Trims the run of centres a..b while the gyroscope is not quiet, by at most one window
@@ -365,8 +422,15 @@ impl<'a> Detector<'a> {
     }
 
     /// The static intervals at threshold factor `k`, split into those kept and those dropped
-    /// because an axis is stuck at full scale (with the axis).
+    /// because an axis is stuck at full scale (with the axis); see [`Detector::detect`] for
+    /// those dropped as not still.
     pub fn intervals(&self, k: f64) -> (Vec<Interval>, Vec<(Interval, usize)>) {
+        let d = self.detect(k);
+        (d.kept, d.stuck)
+    }
+
+    /// Everything the detector finds at threshold factor `k`.
+    pub fn detect(&self, k: f64) -> Detection {
         let n = self.log.len();
         let mut runs: Vec<(usize, usize)> = Vec::new();
         let mut i = 0;
@@ -384,7 +448,7 @@ impl<'a> Detector<'a> {
                 runs.push((a, b));
             }
         }
-        let (mut kept, mut stuck) = (Vec::new(), Vec::new());
+        let mut found = Detection::default();
         for (r, &(a, b)) in runs.iter().enumerate() {
             // Widen by half a window, but never past the middle of the gap to a neighbour:
             // two runs that close are two poses a short jolt apart.
@@ -400,13 +464,44 @@ impl<'a> Detector<'a> {
             if end - start < self.min_samples.max(2) {
                 continue;
             }
-            let interval = self.interval(start, end);
-            match self.stuck_axis(start, end) {
-                Some(axis) => stuck.push((interval, axis)),
-                None => kept.push(interval),
+            if let Some(axis) = self.stuck_axis(start, end) {
+                found.stuck.push((self.interval(start, end), axis));
+                continue;
+            }
+            match self.still_part(start, end) {
+                Ok((start, end)) => found.kept.push(self.interval(start, end)),
+                Err(why) => found.moving.push((self.interval(start, end), why)),
             }
         }
-        (kept, stuck)
+        found
+    }
+
+    /// The part of samples `start..end` that passes the absolute stillness test: a block that
+    /// moves at an edge (the sensor settling, or the next turn starting) is cut off, up to a
+    /// third of the interval; motion inside, or more than that, drops the interval (Err: why).
+    fn still_part(&self, start: usize, end: usize) -> std::result::Result<(usize, usize), String> {
+        let (mut a, mut b) = (start, end);
+        loop {
+            let verdict = check_static_at(self.log, a..b, &self.rest, &self.stillness)
+                .map_err(|e| e.to_string())?;
+            let not_still = match verdict {
+                Ok(_) => return Ok((a, b)),
+                Err(n) => n,
+            };
+            let at = not_still.at;
+            let short = (b - a).saturating_sub(at.len()) < self.min_samples.max(2)
+                || 3 * (at.len() + (a - start) + (end - b)) > end - start;
+            if short || at.len() == b - a {
+                return Err(not_still.message);
+            }
+            if at.start == a {
+                a = at.end;
+            } else if at.end == b || b - at.end < at.len() {
+                b = at.start;
+            } else {
+                return Err(not_still.message);
+            }
+        }
     }
 
     /// Pulls the widened edges `start..end` back to where the samples still agree with the

@@ -53,7 +53,7 @@ impl Default for StillnessOptions {
     }
 }
 
-/// Rest noise above 0.02 g per axis is not a rest: the recordings in data/ show 2–6 mg at rest
+/// Rest noise above 0.02 g per axis is not a rest: the recordings in data/ show 1–7 mg at rest
 /// (docs/logs.md), a hand holding the sensor or a running machine 30 mg and more.
 pub const NOISE_MAX_G: f64 = 0.02;
 /// Block means of a rest agree with the rest's mean within a few standard errors; 6 is crossed
@@ -62,9 +62,14 @@ pub const MOVE_SE: f64 = 6.0;
 /// 3 mg (0.17°) of movement of the mean is tolerated whatever the standard errors: the bias of
 /// a MEMS accelerometer drifts by that much with temperature over a long rest.
 pub const MOVE_MIN_G: f64 = 3e-3;
-/// A rotation rate above 3 rest-noise standard deviations, held for a whole block, is a turn:
-/// bias changes between rests in the recordings stay under one.
-pub const GYRO_K: f64 = 3.0;
+/// A rotation rate above 10 rest-noise standard deviations, held for a whole block, is a turn:
+/// in the mpu9150 recordings the block means of rests reach 8 (the bias drifts while the
+/// sensor warms up), those of turns 30 to 500.
+pub const GYRO_K: f64 = 10.0;
+
+/// Blocks whose variance is within this factor of the quietest blocks' are rests too (2× in
+/// standard deviation: the rests of the mpu9150 recordings differ by up to 1.6×).
+const REST_SPREAD: f64 = 4.0;
 
 /// The rest noise of a log, from its quietest part.
 #[derive(Clone, Debug, PartialEq)]
@@ -155,8 +160,15 @@ pub fn rest_noise(
                 .collect();
             scored.sort_by(|a, b| a.0.total_cmp(&b.0));
             let want = ((opts.quiet_s / opts.block_s).ceil() as usize).clamp(1, scored.len());
-            let mut chosen: Vec<Range<usize>> =
-                scored.into_iter().take(want).map(|(_, r)| r).collect();
+            // Every block as quiet as the quietest few (variance within REST_SPREAD of
+            // theirs) is a rest: the reference is typical rest noise, not the calmest second.
+            let quietest = scored[want / 2].0;
+            let mut chosen: Vec<Range<usize>> = scored
+                .into_iter()
+                .enumerate()
+                .take_while(|(j, (v, _))| *j < want || *v <= REST_SPREAD * quietest)
+                .map(|(_, (_, r))| r)
+                .collect();
             chosen.sort_by_key(|r| r.start);
             chosen
         }
@@ -208,7 +220,7 @@ pub fn rest_noise(
     if worst > opts.noise_max_g {
         let b = &noise.blocks;
         let (from, to) = (t[b[0].start], t[b[b.len() - 1].end - 1]);
-        return Err(Error::Data(format!(
+        return Err(Error::Refused(format!(
             "{}: the sensor never rests: even the quietest part of the log ({from:.1}–{to:.1} s) \
              moves by {:.3} g per axis (standard deviation), and a sensor at rest shows less \
              than {} g. Record the log with the sensor put down and still in each pose for a \
@@ -219,6 +231,15 @@ pub fn rest_noise(
     Ok(noise)
 }
 
+/// Why a stretch is not static: the block that moved (samples) and the message in words.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NotStill {
+    /// The samples where it moved (a block, or the whole stretch for its noise).
+    pub at: Range<usize>,
+    /// What moved, when, by how much, in words.
+    pub message: String,
+}
+
 /// Whether samples `range` of `log` are one static pose, by the three absolute tests of this
 /// module against `rest`. Not static is an error in words naming the time and what moved.
 pub fn check_static(
@@ -227,6 +248,16 @@ pub fn check_static(
     rest: &RestNoise,
     opts: &StillnessOptions,
 ) -> Result<Stillness> {
+    check_static_at(log, range, rest, opts)?.map_err(|n| Error::Data(n.message))
+}
+
+/// As [`check_static`], telling the block that moved apart from errors of use.
+pub fn check_static_at(
+    log: &Log,
+    range: Range<usize>,
+    rest: &RestNoise,
+    opts: &StillnessOptions,
+) -> Result<std::result::Result<Stillness, NotStill>> {
     let t = log.times()?;
     if range.end > log.len() || range.len() < 4 {
         return Err(Error::Data(format!(
@@ -274,44 +305,55 @@ pub fn check_static(
                 }
             }
             if worst > opts.gyro_k {
-                return Err(Error::Data(format!(
-                    "{}: not static at {}: the gyroscope turns at {worst:.1} times its rest \
-                     noise (the limit is {})",
-                    log.file,
-                    span(at.as_ref().unwrap_or(&range)),
-                    opts.gyro_k
-                )));
+                let at = at.unwrap_or(range.clone());
+                return Ok(Err(NotStill {
+                    message: format!(
+                        "{}: not static at {}: the gyroscope turns at {worst:.1} times its rest \
+                         noise (the limit is {})",
+                        log.file,
+                        span(&at),
+                        opts.gyro_k
+                    ),
+                    at,
+                }));
             }
             Some(worst)
         }
         _ => None,
     };
     if move_g > move_limit_g {
-        return Err(Error::Data(format!(
-            "{}: not static at {}: the mean specific force moves by {:.4} g from the mean of \
-             {} (the limit is {:.4} g)",
-            log.file,
-            span(worst_block.as_ref().unwrap_or(&range)),
-            move_g,
-            span(&range),
-            move_limit_g
-        )));
+        let at = worst_block.unwrap_or(range.clone());
+        return Ok(Err(NotStill {
+            message: format!(
+                "{}: not static at {}: the mean specific force moves by {:.4} g from the mean \
+                 of {} (the limit is {:.4} g)",
+                log.file,
+                span(&at),
+                move_g,
+                span(&range),
+                move_limit_g
+            ),
+            at,
+        }));
     }
     if noise_g > opts.noise_max_g {
-        return Err(Error::Data(format!(
-            "{}: not static at {}: the accelerometer varies by {noise_g:.3} g per axis \
-             (standard deviation; at rest it is below {} g)",
-            log.file,
-            span(&range),
-            opts.noise_max_g
-        )));
+        return Ok(Err(NotStill {
+            message: format!(
+                "{}: not static at {}: the accelerometer varies by {noise_g:.3} g per axis \
+                 (standard deviation; at rest it is below {} g)",
+                log.file,
+                span(&range),
+                opts.noise_max_g
+            ),
+            at: range,
+        }));
     }
-    Ok(Stillness {
+    Ok(Ok(Stillness {
         move_g,
         move_limit_g,
         noise_g,
         gyro_rate,
-    })
+    }))
 }
 
 /// Whether the whole of `log` is one static pose (e.g. the long rest of a noise
@@ -344,13 +386,19 @@ mod tests {
     fn a_rest_is_static_and_a_turn_is_not() {
         let still = log(vec![60.0]);
         let s = check_log_static(&still, &StillnessOptions::default()).unwrap();
-        assert!(s.move_g < s.move_limit_g && s.gyro_rate.unwrap() < GYRO_K, "{s:?}");
+        assert!(
+            s.move_g < s.move_limit_g && s.gyro_rate.unwrap() < GYRO_K,
+            "{s:?}"
+        );
         let rest = rest_noise(&still, None, &StillnessOptions::default()).unwrap();
         assert!((rest.accel_sd_g().max() - 5e-3).abs() < 5e-4, "{rest:?}");
         let turned = log(vec![20.0, 20.0]);
         let e = check_log_static(&turned, &StillnessOptions::default()).unwrap_err();
         let e = e.to_string();
-        assert!(e.contains("not static at") && e.contains("gyroscope"), "{e}");
+        assert!(
+            e.contains("not static at") && e.contains("gyroscope"),
+            "{e}"
+        );
         // Without the gyroscope the moving mean gives it away.
         let mut blind = turned.clone();
         blind.gyro = None;

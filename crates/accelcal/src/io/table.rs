@@ -92,6 +92,12 @@ impl LineNumbers {
         self.len == 0
     }
 
+    /// Keeps the first `n` rows.
+    pub fn truncate(&mut self, n: usize) {
+        self.runs.retain(|&(row, _)| row < n);
+        self.len = self.len.min(n);
+    }
+
     /// Removes rows `range` (the later rows keep their lines).
     pub fn remove(&mut self, range: std::ops::Range<usize>) {
         let lines: Vec<usize> = (0..self.len)

@@ -105,7 +105,9 @@ fn weights(positions: &Positions, c: &Coefficients) -> Result<Option<Vec<f64>>> 
     let mut w = Vec::with_capacity(se.len());
     for (p, s) in positions.items.iter().zip(&se) {
         let a = inv.apply(&p.n)?;
-        let gain = noise_gain(&inv, &a).ok_or(Error::Computation("singular model".into()))?;
+        let gain = noise_gain(&inv, &a).ok_or(Error::Computation(
+            "the model is singular at the start: a scale factor is zero".into(),
+        ))?;
         let sd = gain.component_mul(s).norm();
         if !(sd > 0.0) || !sd.is_finite() {
             return Ok(None);
@@ -173,8 +175,10 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
             });
         }
         return Err(Error::Computation(format!(
-            "Levenberg–Marquardt did not converge: {:?}",
-            report.termination
+            "the fit did not converge ({}). With static poses this usually means the sensor \
+             moved during a rest, the readings are in other units than the file says, or there \
+             are too few or too similar poses",
+            termination_words(&report.termination)
         )));
     }
     let mut solution = problem.current;
@@ -182,7 +186,7 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
     let m = readings.len();
     let r = problem
         .residuals()
-        .ok_or(Error::Computation("residuals".into()))?;
+        .ok_or(Error::Computation("the calibrated readings cannot be computed at the solution (a scale factor is zero or the model is singular)".into()))?;
     let s2 = r.norm_squared() / (m - free.len()) as f64;
 
     let mut warnings = Vec::new();
@@ -214,9 +218,26 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
         info,
         s2,
         evaluations: report.number_of_evaluations,
-        termination: format!("{:?}", report.termination),
+        termination: termination_words(&report.termination),
         warnings,
     })
+}
+
+/// Why Levenberg–Marquardt stopped, in words.
+pub fn termination_words(reason: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason as T;
+    match reason {
+        T::User(_) => "the model could not be evaluated at a trial point".into(),
+        T::Numerical(what) => format!("a number became invalid in the {what}"),
+        T::ResidualsZero => "the residuals are zero".into(),
+        T::Orthogonal => "the residuals are orthogonal to the Jacobian".into(),
+        T::Converged { .. } => "converged".into(),
+        T::NoImprovementPossible(what) => format!("no further improvement possible ({what})"),
+        T::LostPatience => "it ran out of iterations without settling".into(),
+        T::NoParameters => "there is no coefficient to fit".into(),
+        T::NoResiduals => "there is no reading to fit".into(),
+        T::WrongDimensions(what) => format!("inconsistent sizes ({what})"),
+    }
 }
 
 /// The rank analysis of the (weighted) Jacobian of δ at `c`.

@@ -23,14 +23,16 @@ const SPREAD_RATIO: f64 = 1e-8;
 
 /// Solves axis by axis, e.g. for x: N_x = Kx·A_x + (Kx·Exz)·A_y + (Kx·Exy)·A_z + Kx·A0x +
 /// K2x·A_x², so β = (Kx·E_x·, Kx·A0x, K2x) by QR, then K_x is divided out.
-/// `model` is paper15 (five unknowns per axis) or linear12 (four, K2 = 0).
+/// `model` is paper15 (five unknowns per axis), linear12 (four, K2 = 0) or scale-bias (two:
+/// K and A0, E = identity, K2 = 0).
 pub fn fit(positions: &Positions, model: Model) -> Result<TurntableFit> {
-    let quadratic = match model {
-        Model::Paper15 => true,
-        Model::Linear12 => false,
+    let (quadratic, cross) = match model {
+        Model::Paper15 => (true, true),
+        Model::Linear12 => (false, true),
+        Model::ScaleBias => (false, false),
         other => {
             return Err(Error::Data(format!(
-                "the turntable method fits paper15 or linear12, not {other}"
+                "the turntable method fits paper15, linear12 or scale-bias, not {other}"
             )));
         }
     };
@@ -40,7 +42,9 @@ pub fn fit(positions: &Positions, model: Model) -> Result<TurntableFit> {
                 .into(),
         )
     })?;
-    let unknowns = if quadratic { 5 } else { 4 };
+    // Regressors per axis: the known orientation's components (all three, or only the axis's
+    // own without cross-axis terms), 1 for the bias, and the axis's square for K2.
+    let unknowns = if cross { 4 } else { 2 } + usize::from(quadratic);
     let m = known.len();
     if m < unknowns + 1 {
         return Err(Error::Data(format!(
@@ -53,10 +57,17 @@ pub fn fit(positions: &Positions, model: Model) -> Result<TurntableFit> {
     let mut std = [None; COUNT];
     let mut residual_rms = [0.0; 3];
     for axis in 0..3 {
-        let x = DMatrix::from_fn(m, unknowns, |j, col| match col {
-            0..3 => known[j][col],
-            3 => 1.0,
-            _ => known[j][axis] * known[j][axis],
+        // What each column of the regression is: Some(c) a component of the orientation, None
+        // the bias; the quadratic column comes last.
+        let components: Vec<Option<usize>> = if cross {
+            vec![Some(0), Some(1), Some(2), None]
+        } else {
+            vec![Some(axis), None]
+        };
+        let x = DMatrix::from_fn(m, unknowns, |j, col| match components.get(col) {
+            Some(Some(c)) => known[j][*c],
+            Some(None) => 1.0,
+            None => known[j][axis] * known[j][axis],
         });
         let y = DVector::from_fn(m, |j, _| positions.items[j].n[axis]);
         let qr = x.clone().qr();
@@ -74,9 +85,11 @@ pub fn fit(positions: &Positions, model: Model) -> Result<TurntableFit> {
             )));
         }
         let qty = qr.q().transpose() * &y;
-        let beta = r
-            .solve_upper_triangular(&qty)
-            .ok_or_else(|| Error::Computation("triangular solve".into()))?;
+        let beta = r.solve_upper_triangular(&qty).ok_or_else(|| {
+            Error::Computation(
+                "the orientations do not separate the unknowns (singular regression)".into(),
+            )
+        })?;
         let resid = &y - &x * &beta;
         let dof = m - unknowns;
         let s2 = if dof > 0 {
@@ -85,25 +98,29 @@ pub fn fit(positions: &Positions, model: Model) -> Result<TurntableFit> {
             f64::NAN
         };
         residual_rms[axis] = (resid.norm_squared() / m as f64).sqrt();
-        let r_inv = r
-            .try_inverse()
-            .ok_or_else(|| Error::Computation("singular R".into()))?;
+        let r_inv = r.try_inverse().ok_or_else(|| {
+            Error::Computation(
+                "the orientations do not separate the unknowns (singular regression)".into(),
+            )
+        })?;
         let cov_diag = (&r_inv * r_inv.transpose()).diagonal() * s2;
 
-        let k = beta[axis];
+        let col_of = |what: Option<usize>| components.iter().position(|c| *c == what);
+        let (k_col, b_col) = (col_of(Some(axis)).unwrap_or(0), col_of(None).unwrap_or(1));
+        let k = beta[k_col];
         c.0[K + axis] = k;
-        c.0[A0 + axis] = beta[3] / k;
-        std[K + axis] = finite(cov_diag[axis].sqrt());
-        std[A0 + axis] = finite(cov_diag[3].sqrt() / k.abs());
+        c.0[A0 + axis] = beta[b_col] / k;
+        std[K + axis] = finite(cov_diag[k_col].sqrt());
+        std[A0 + axis] = finite(cov_diag[b_col].sqrt() / k.abs());
         for (e, &(row, col)) in E_CELLS.iter().enumerate() {
-            if row == axis {
-                c.0[6 + e] = beta[col] / k;
-                std[6 + e] = finite(cov_diag[col].sqrt() / k.abs());
+            if let (true, Some(at)) = (row == axis, col_of(Some(col))) {
+                c.0[6 + e] = beta[at] / k;
+                std[6 + e] = finite(cov_diag[at].sqrt() / k.abs());
             }
         }
         if quadratic {
-            c.0[K2 + axis] = beta[4];
-            std[K2 + axis] = finite(cov_diag[4].sqrt());
+            c.0[K2 + axis] = beta[unknowns - 1];
+            std[K2 + axis] = finite(cov_diag[unknowns - 1].sqrt());
         }
     }
     check_finite(&c, "the turntable method")?;
