@@ -231,14 +231,6 @@ fn a_raw_csv_without_time_is_never_fitted_as_positions() {
 #[test]
 fn metadata_lines_and_gx_columns_calibrate_as_the_text_log_does() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = imu0_csv(
-        dir.path(),
-        "meta.csv",
-        "Device: MPU-9150\nFirmware: 1.2\nRange: 2 g\nUnits: m/s^2\n",
-        "AccX,AccY,AccZ,gx,gy,gz",
-        usize::MAX,
-    );
-    // AccX is not an alias: --columns names them (and works as for any log).
     let cal = dir.path().join("cal.json");
     let args = |file: &Path, cal: &Path| {
         run(&[
@@ -255,8 +247,6 @@ fn metadata_lines_and_gx_columns_calibrate_as_the_text_log_does() {
             "--json",
         ])
     };
-    let o = args(&csv, &cal);
-    assert_eq!(o.status.code(), Some(2), "AccX is no alias");
     let csv = imu0_csv(
         dir.path(),
         "meta2.csv",

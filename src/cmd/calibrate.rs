@@ -151,7 +151,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let model = a.model.and_then(ModelChoice::fixed);
     let method = match a.method {
         Some(m) => m,
-        None if positions.known().is_some() => {
+        // Sections keep the gravity-norm default: their orientations are only nominal.
+        None if positions.known().is_some() && what != "sections" => {
             eprintln!(
                 "accelcal: the {what} have known orientations (ux, uy, uz): fitting them with \
                  --method turntable{} (give --method lm for the gravity-norm fit)",
@@ -175,11 +176,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             };
             calibrate_lm(&positions, model, &Coefficients([0.0; COUNT]), &units).map_err(
                 |e| match (&e, positions.known().is_some()) {
-                    (accelcal::Error::RankDeficient { .. }, true) => anyhow::anyhow!(
-                        "{e}. These {what} have known orientations: --method turntable fits \
+                    (accelcal::Error::RankDeficient { .. }, true) => {
+                        accelcal::Error::Data(format!(
+                            "{e}. These {what} have known orientations: --method turntable fits \
                          them without that limit"
-                    ),
-                    _ => e.into(),
+                        ))
+                    }
+                    _ => e,
                 },
             )?
         }

@@ -393,11 +393,12 @@ pub(crate) fn scan(
             let head = cells_of(&prev, d, &mut o1);
             let next = cells_of(text, d, &mut o2);
             // A header (or first row) and a data row: as many cells, and the second has more
-            // numbers than the first (a label column like imucal's `part` is allowed).
+            // numbers than the first, numbers in most of its cells (a label column like imucal's
+            // `part` is allowed; `Firmware: 1.2` is not a row).
             let count = |c: &[&str]| c.iter().filter(|x| parse_number(x).is_some()).count();
             if next.len() == head.len()
                 && count(&next) > count(&head)
-                && 2 * count(&next) >= next.len()
+                && 2 * count(&next) > next.len()
             {
                 break (l, prev, Some((line_no, text.to_string())));
             }
