@@ -21,6 +21,9 @@ fn text(o: &[u8]) -> String {
     String::from_utf8_lossy(o).into_owned()
 }
 
+/// How the mpu9150 logs are calibrated: 100 Hz, m/s², g = 9.81 m/s².
+const MPU9150: &[&str] = &["--rate", "100", "--unit", "m/s^2", "--g", "9.81"];
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -32,21 +35,11 @@ fn mpu9150_log_calibrates_plots_applies_and_exports() {
     let svg = dir.path().join("intervals.svg");
     let log = data("mpu9150/imu0.log");
     let o = run(&[
-        "calibrate",
-        s(&log),
-        "--rate",
-        "100",
-        "--unit",
-        "m/s^2",
-        "--g",
-        "9.81",
-        "--out",
-        s(&cal),
-        "--plot",
-        s(&svg),
-        "--verbose",
-        "--json",
-    ]);
+        &["calibrate", s(&log)],
+        MPU9150,
+        &["--out", s(&cal), "--plot", s(&svg), "--verbose", "--json"],
+    ]
+    .concat());
     assert!(o.status.success(), "{}", text(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["model"], "gauge9");
@@ -234,18 +227,11 @@ fn metadata_lines_and_gx_columns_calibrate_as_the_text_log_does() {
     let cal = dir.path().join("cal.json");
     let args = |file: &Path, cal: &Path| {
         run(&[
-            "calibrate",
-            s(file),
-            "--rate",
-            "100",
-            "--unit",
-            "m/s^2",
-            "--g",
-            "9.81",
-            "--out",
-            s(cal),
-            "--json",
-        ])
+            &["calibrate", s(file)],
+            MPU9150,
+            &["--out", s(cal), "--json"],
+        ]
+        .concat())
     };
     let csv = imu0_csv(
         dir.path(),

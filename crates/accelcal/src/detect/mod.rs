@@ -168,7 +168,7 @@ fn sliding(
     for i in half..n - half {
         let (lo, hi) = (i - half, i + half + 1);
         if i > half {
-            if (i - half) % 4096 == 0 {
+            if (i - half).is_multiple_of(4096) {
                 (s1, s2) = exact(lo, hi);
             } else {
                 let (old, new) = (d(lo - 1), d(hi - 1));
