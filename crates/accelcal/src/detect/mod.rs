@@ -200,8 +200,8 @@ fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec
 }
 
 /// The q-quantile (0..1) of the finite values of `values`, None when there are none.
-fn quantile(values: &[f32], q: f64) -> Option<f64> {
-    let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
+fn quantile(mut v: Vec<f32>, q: f64) -> Option<f64> {
+    v.retain(|x| x.is_finite());
     if v.is_empty() {
         return None;
     }
@@ -340,11 +340,15 @@ impl<'a> Detector<'a> {
                     // The gyroscope's noise varies between rests far more than the
                     // accelerometer's: its ς reference is its median over every quiet sample.
                     let k_min = opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
+                    // At most a million samples of it: the median needs no more, and a long
+                    // log then costs no memory per sample here.
+                    let stride = (n / 1_000_000).max(1);
                     let rests: Vec<f32> = (0..n)
+                        .step_by(stride)
                         .filter(|&i| f64::from(accel.sigma[i]) < k_min * accel.reference)
                         .map(|i| gyro.sigma[i])
                         .collect();
-                    if let Some(r) = quantile(&rests, 0.5).filter(|r| *r > 0.0) {
+                    if let Some(r) = quantile(rests, 0.5).filter(|r| *r > 0.0) {
                         gyro.reference = r;
                     }
                 }

@@ -84,6 +84,9 @@ pub struct RestNoise {
     pub gyro_sd: Option<Vector3<f64>>,
     /// The samples the rest noise was taken from (the quietest blocks, in time order).
     pub blocks: Vec<Range<usize>>,
+    /// Samples per block of the stillness tests (computed once: the tests run per interval
+    /// and per threshold factor).
+    pub block_len: usize,
 }
 
 impl RestNoise {
@@ -215,6 +218,7 @@ pub fn rest_noise(
         gyro_bias,
         gyro_sd,
         blocks,
+        block_len: len,
     };
     let worst = noise.accel_sd_g().max();
     if worst > opts.noise_max_g {
@@ -266,7 +270,7 @@ pub fn check_static_at(
             range.len()
         )));
     }
-    let len = block_len(log, opts)?.min(range.len() / 2);
+    let len = rest.block_len.min(range.len() / 2);
     let span = |r: &Range<usize>| format!("{:.2}–{:.2} s", t[r.start], t[r.end - 1]);
     let accel = &log.accel[range.clone()];
     let (mean, _) = mean_and_se(accel);
