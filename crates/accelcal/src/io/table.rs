@@ -177,7 +177,7 @@ fn split<'a>(
             let body = line.split('#').next().unwrap_or("");
             out.extend(body.split_ascii_whitespace());
         }
-        Delimiter::Comma if !line.contains('"') => out.extend(line.split(',').map(str::trim)),
+        Delimiter::Comma if !line.contains('"') => out.extend(line.split(',').map(str::trim_ascii)),
         Delimiter::Comma => {
             // Quoted cells ("a, b" or "x""y"): unquote into owned strings.
             owned.clear();
@@ -471,7 +471,8 @@ pub(crate) fn scan(
             break;
         }
         line_no += 1;
-        let text = decode(file, line_no, &buf)?.trim();
+        // ASCII trimming: the hot loop; a Unicode space around a number is not a number anyway.
+        let text = decode(file, line_no, &buf)?.trim_ascii();
         if text.is_empty() || text.starts_with('#') {
             continue;
         }
