@@ -208,7 +208,11 @@ pub fn rest_noise(
                 .flat_map(|r| g[r.clone()].iter())
                 .sum::<Vector3<f64>>()
                 / count as f64;
-            (Some(bias), Some(per_axis(g, &blocks)))
+            // Noise-free data has no rest noise: floor it at 1e-9 of the largest rate in the
+            // log, so that rounding is not taken for a turn.
+            let largest = g.iter().fold(0.0f64, |m, v| m.max((v - bias).amax()));
+            let floor = (1e-9 * largest).max(f64::MIN_POSITIVE);
+            (Some(bias), Some(per_axis(g, &blocks).map(|s| s.max(floor))))
         }
         None => (None, None),
     };
