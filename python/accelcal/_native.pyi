@@ -1,7 +1,7 @@
 """Type stubs of accelcal's native module: signatures, units and what each call returns."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -34,17 +34,25 @@ class Calibration:
     def fit(self) -> Dict[str, Any]:
         """How the fit went: method, positions, sigma (g^2), residual_rms_g (g), evaluations, ..."""
     @property
+    def gyroscope(self) -> Optional[Dict[str, Any]]:
+        """The gyroscope part, as the file's `gyroscope` object: unit, scale (raw units per rad/s),
+        bias (raw units), misalignment (3x3 rows, unit diagonal), std, fit; None without one."""
+    @property
     def not_identifiable(self) -> List[str]:
         """Names of the coefficients whose 1-sigma exceeds their value."""
-    def apply(self, raw_acc: ArrayLike, raw_gyro: Optional[ArrayLike] = None) -> np.ndarray:
-        """Calibrated specific force in m/s^2, shape (n, 3), of raw accelerometer readings (n, 3)."""
+    def apply(
+        self, raw_acc: ArrayLike, raw_gyro: Optional[ArrayLike] = None
+    ) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+        """Calibrated specific force in m/s^2, shape (n, 3), of raw accelerometer readings (n, 3);
+        with raw_gyro (n, 3) also the angular rates in rad/s: the pair (acc, gyro)."""
     def to_json(self) -> str:
         """The calibration file's text, exactly as `accelcal calibrate` writes it."""
     @staticmethod
     def from_json(text: str) -> "Calibration":
         """A calibration from the text of a calibration file."""
     def export(self, target: str) -> str:
-        """The text of an export for another tool: "imutk" or "kalibr"."""
+        """The text of the accelerometer's export: "imutk", "kalibr", "c" (C99 header), "px4",
+        "ardupilot" or "fusion"."""
 
 def load(path: Union[str, PathLike]) -> Calibration:
     """Reads a calibration file written by the `accelcal` command."""
@@ -57,12 +65,14 @@ def calibrate(
     rate: Optional[float] = None,
     unit: str = "pulse",
     g: float = 9.80655,
+    gyro_unit: str = "rad/s",
     model: str = "auto",
     method: str = "lm",
     positions: bool = False,
 ) -> Calibration:
-    """Calibrates from a raw log (acc (n, 3) raw readings; t in s or rate in Hz) or, with
-    positions=True, from position means (one row per static pose)."""
+    """Calibrates from a raw log (acc (n, 3) raw readings; t in s or rate in Hz; gyro (n, 3) raw
+    rates in gyro_unit calibrates the gyroscope too) or, with positions=True, from position
+    means (one row per static pose)."""
 
 def detect(
     acc: ArrayLike,

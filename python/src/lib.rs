@@ -4,7 +4,11 @@
 
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::detect::{DetectOptions, Interval, calibrate_log};
-use accelcal::io::calibration_file::{parse_calibration, read_calibration, to_json};
+use accelcal::gyro::{GyroCalibration, GyroOptions, calibrate_gyro_after};
+use accelcal::io::calibration_file::{
+    gyro_to_json, parse_calibration, parse_gyroscope, read_calibration, read_gyroscope, to_json,
+    to_json_with_gyro,
+};
 use accelcal::io::export;
 use accelcal::io::log::Log;
 use accelcal::model::Inverse;
@@ -137,6 +141,7 @@ fn log_of(
 #[pyclass(module = "accelcal", name = "Calibration", frozen)]
 struct PyCalibration {
     inner: Calibration,
+    gyro: Option<GyroCalibration>,
 }
 
 #[pymethods]
@@ -185,13 +190,24 @@ impl PyCalibration {
         to_python(py, &to_json(&self.inner)["fit"])
     }
 
+    /// The gyroscope's calibration as in the file's `gyroscope` object (unit, scale in raw
+    /// units per rad/s, bias in raw units, misalignment rows, std, fit), or None.
+    #[getter]
+    fn gyroscope<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.gyro
+            .as_ref()
+            .map(|g| to_python(py, &gyro_to_json(g)))
+            .transpose()
+    }
+
     /// Names of the coefficients whose 1σ exceeds their value.
     #[getter]
     fn not_identifiable(&self) -> Vec<&'static str> {
         self.inner.not_identifiable_names()
     }
 
-    /// Calibrated specific force (m/s², an `(n, 3)` array) of raw accelerometer readings.
+    /// Calibrated specific force (m/s², an `(n, 3)` array) of raw accelerometer readings;
+    /// with `raw_gyro`, the pair (specific force, angular rate in rad/s).
     #[pyo3(signature = (raw_acc, raw_gyro=None))]
     fn apply<'py>(
         &self,
@@ -199,11 +215,15 @@ impl PyCalibration {
         raw_acc: PyArrayLike2<'py, f64, AllowTypeChange>,
         raw_gyro: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        if raw_gyro.is_some() {
-            return Err(error(
-                "this calibration has no gyroscope part: pass raw_acc only",
-            ));
-        }
+        let gyro = match (&raw_gyro, &self.gyro) {
+            (None, _) => None,
+            (Some(_), None) => {
+                return Err(error(
+                    "this calibration has no gyroscope part: pass raw_acc only",
+                ));
+            }
+            (Some(w), Some(g)) => Some((vectors("raw_gyro", w)?, g)),
+        };
         let raw = vectors("raw_acc", &raw_acc)?;
         let cal = &self.inner;
         let out = py.detach(|| -> Result<Vec<Vector3<f64>>, String> {
@@ -217,34 +237,37 @@ impl PyCalibration {
                 })
                 .collect()
         });
-        Ok(to_array(py, &out.map_err(error)?).into_any())
+        let acc = to_array(py, &out.map_err(error)?).into_any();
+        let Some((w, g)) = gyro else {
+            return Ok(acc);
+        };
+        let rates = py
+            .detach(|| g.model.calibrate(&w))
+            .ok_or_else(|| error("the gyroscope's calibration is singular"))?;
+        Ok((acc, to_array(py, &rates)).into_pyobject(py)?.into_any())
     }
 
     /// The calibration file's text, exactly as `accelcal calibrate` writes it.
     fn to_json(&self) -> PyResult<String> {
-        Ok(serde_json::to_string_pretty(&to_json(&self.inner)).map_err(error)? + "\n")
+        let v = to_json_with_gyro(&self.inner, self.gyro.as_ref());
+        Ok(serde_json::to_string_pretty(&v).map_err(error)? + "\n")
     }
 
     /// A calibration from the text of a calibration file.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<PyCalibration> {
-        parse_calibration("<text>", text)
-            .map(|inner| PyCalibration { inner })
-            .map_err(error)
+        let inner = parse_calibration("<text>", text).map_err(error)?;
+        let v: serde_json::Value = serde_json::from_str(text).map_err(error)?;
+        let gyro = parse_gyroscope("<text>", &v).map_err(error)?;
+        Ok(PyCalibration { inner, gyro })
     }
 
-    /// The text of an export: "imutk" (imu_tk .calib) or "kalibr" (Kalibr YAML).
+    /// The text of the accelerometer's export for `target`: "imutk" (imu_tk .calib),
+    /// "kalibr" (YAML), "c" (C99 header), "px4", "ardupilot" (parameter files) or "fusion".
     fn export(&self, target: &str) -> PyResult<String> {
-        let got = match target {
-            "imutk" => export::to_imutk(&self.inner),
-            "kalibr" => export::to_kalibr(&self.inner),
-            other => {
-                return Err(error(format!(
-                    "unknown export target '{other}' (imutk, kalibr)"
-                )));
-            }
-        };
-        got.map(|e| e.text).map_err(error)
+        export::to_target(target, &self.inner)
+            .map(|e| e.text)
+            .map_err(error)
     }
 
     fn __repr__(&self) -> String {
@@ -261,14 +284,14 @@ impl PyCalibration {
 /// Reads a calibration file written by the `accelcal` command.
 #[pyfunction]
 fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
-    read_calibration(&path)
-        .map(|inner| PyCalibration { inner })
-        .map_err(error)
+    let inner = read_calibration(&path).map_err(error)?;
+    let gyro = read_gyroscope(&path).map_err(error)?;
+    Ok(PyCalibration { inner, gyro })
 }
 
 /// Calibrates from a raw log (default) or from position means (`positions=True`).
 #[pyfunction]
-#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, model="auto", method="lm", positions=false))]
+#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, gyro_unit="rad/s", model="auto", method="lm", positions=false))]
 #[allow(clippy::too_many_arguments)]
 fn calibrate<'py>(
     py: Python<'py>,
@@ -278,6 +301,7 @@ fn calibrate<'py>(
     rate: Option<f64>,
     unit: &str,
     g: f64,
+    gyro_unit: &str,
     model: &str,
     method: &str,
     positions: bool,
@@ -289,7 +313,7 @@ fn calibrate<'py>(
     };
     let acc = vectors("acc", &acc)?;
     let fixed = Coefficients([0.0; COUNT]);
-    let outcome = if positions {
+    if positions {
         if gyro.is_some() || t.is_some() || rate.is_some() {
             return Err(error(
                 "positions=True takes position means only: no gyro, t or rate",
@@ -311,7 +335,11 @@ fn calibrate<'py>(
             "turntable" => calibrate_turntable(&p, model, &units).map_err(|e| e.to_string()),
             other => Err(format!("unknown method '{other}' (lm, turntable)")),
         })
-        .map_err(error)?
+        .map_err(error)
+        .map(|o| PyCalibration {
+            inner: o.calibration,
+            gyro: None,
+        })
     } else {
         if method != "lm" {
             return Err(error(
@@ -322,13 +350,23 @@ fn calibrate<'py>(
         let t = t.map(|t| t.as_array().to_vec());
         let log = log_of(acc, gyro, t, rate)?;
         let model = model.unwrap_or(Model::Gauge9);
-        py.detach(|| calibrate_log(&log, &DetectOptions::default(), model, &fixed, &units))
-            .map_err(error)?
-            .outcome
-    };
-    Ok(PyCalibration {
-        inner: outcome.calibration,
-    })
+        let gyro_opts = GyroOptions {
+            unit: gyro_unit.to_string(),
+            ..GyroOptions::default()
+        };
+        py.detach(|| {
+            let got = calibrate_log(&log, &DetectOptions::default(), model, &fixed, &units)?;
+            let gyro = match log.gyro {
+                Some(_) => Some(calibrate_gyro_after(&log, &got, model, &gyro_opts)?.calibration),
+                None => None,
+            };
+            Ok::<_, accelcal::Error>(PyCalibration {
+                inner: got.outcome.calibration,
+                gyro,
+            })
+        })
+        .map_err(error)
+    }
 }
 
 fn intervals_dict<'py>(py: Python<'py>, iv: &[Interval]) -> PyResult<Bound<'py, PyDict>> {

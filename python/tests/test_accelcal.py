@@ -126,8 +126,8 @@ def test_command_file_loads_and_applies_like_accelcal_apply(tmp_path):
     cal = accelcal.load(out)
     ours = cal.apply(raw)
     assert ours.shape == raw.shape
-    # The command writes decimals; 1e-9 m/s² is below its last printed digit.
-    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9)
+    # The command writes shortest round-tripping decimals: the numbers are the same.
+    np.testing.assert_array_equal(ours, theirs)
     assert accelcal.Calibration.from_json(out.read_text()).to_json() == out.read_text()
 
 
@@ -195,3 +195,42 @@ def test_bad_input_raises_accelcal_error_naming_the_problem(call, words):
         call()
     assert isinstance(e.value, ValueError)
     assert words in str(e.value), str(e.value)
+
+
+MPU = REPO / "data" / "mpu9150" / "imu0.log"
+
+
+def test_gyroscope_with_the_accelerometer_equals_the_command(tmp_path):
+    # A real hand-held log: ax ay az (m/s^2) wx wy wz (rad/s) at 100 Hz.
+    data = np.loadtxt(MPU)
+    out = tmp_path / "imu0.json"
+    exe = accelcal_bin()
+    subprocess.run([exe, "calibrate", str(MPU), "--rate", "100", "--unit", "m/s^2",
+                    "--g", "9.81", "--out", str(out)], check=True, capture_output=True)
+    cal = accelcal.calibrate(data[:, :3], gyro=data[:, 3:], rate=100.0, unit="m/s^2", g=9.81)
+    assert cal.to_json() == out.read_text()
+    gyro = cal.gyroscope
+    assert gyro["unit"] == "rad/s"
+    rms = gyro["fit"]["rms_direction_error_deg"]
+    assert rms["after"] < 0.2 * rms["before"], rms
+    applied = tmp_path / "applied.csv"
+    subprocess.run([exe, "apply", str(out), str(MPU), "--rate", "100", "--out", str(applied)],
+                   check=True, capture_output=True)
+    theirs = np.genfromtxt(applied, delimiter=",", names=True)
+    acc, rates = accelcal.load(out).apply(data[:, :3], data[:, 3:])
+    for i, axis in enumerate("xyz"):
+        np.testing.assert_array_equal(acc[:, i], theirs["a" + axis])
+        np.testing.assert_array_equal(rates[:, i], theirs["w" + axis])
+    with pytest.raises(accelcal.Error, match="no gyroscope"):
+        accelcal.calibrate(data[:, :3], rate=100.0, unit="m/s^2", g=9.81).apply(data[:, :3], data[:, 3:])
+
+
+def test_every_export_target():
+    raw = simulated_log(seed=21)
+    cal = accelcal.calibrate(raw, rate=RATE, unit="m/s^2", g=1.0)
+    header = cal.export("c")
+    assert "accelcal_apply" in header
+    for target in ["imutk", "kalibr", "px4", "ardupilot", "fusion"]:
+        assert cal.export(target).strip()
+    with pytest.raises(accelcal.Error, match="unknown export target"):
+        cal.export("matlab")

@@ -2,10 +2,7 @@
 //! another tool's format, or as C for firmware.
 
 use crate::output::{warn, write_file};
-use accelcal::io::export::{to_imutk, to_kalibr};
-use accelcal::io::export_autopilot::{to_ardupilot, to_px4};
-use accelcal::io::export_c::to_c_header;
-use accelcal::io::export_fusion::to_fusion;
+use accelcal::io::export::to_target;
 use accelcal::io::read_calibration;
 use std::path::PathBuf;
 
@@ -65,14 +62,7 @@ pub struct Args {
 /// Runs `accelcal export`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cal = read_calibration(&a.calibration)?;
-    let mut export = match a.to {
-        Target::Imutk => to_imutk(&cal)?,
-        Target::Kalibr => to_kalibr(&cal)?,
-        Target::C => to_c_header(&cal)?,
-        Target::Px4 => to_px4(&cal)?,
-        Target::Ardupilot => to_ardupilot(&cal)?,
-        Target::Fusion => to_fusion(&cal)?,
-    };
+    let mut export = to_target(a.to.name(), &cal)?;
     let gyro_out = a.gyro_out.as_deref();
     export.text += &super::gyro_fit::export(&a.calibration, &cal, a.to.name(), gyro_out, a.force)?;
     for w in &export.warnings {

@@ -211,11 +211,10 @@ pub fn apply(calibration: &Path, log: &Log) -> anyhow::Result<Option<Vec<Vector3
     ) else {
         return Ok(None);
     };
-    let m = g
-        .model
-        .inverse_matrix()
-        .ok_or_else(|| anyhow::anyhow!("the gyroscope's calibration is singular"))?;
-    Ok(Some(raw.iter().map(|w| m * (w - g.model.bias)).collect()))
+    g.model
+        .calibrate(raw)
+        .map(Some)
+        .ok_or_else(|| anyhow::anyhow!("the gyroscope's calibration is singular"))
 }
 
 /// `export --gyro-out FILE` (imu_tk) or the gyroscope block appended to Kalibr's YAML: the

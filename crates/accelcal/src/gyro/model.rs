@@ -45,6 +45,12 @@ impl GyroModel {
         m.iter().all(|v| v.is_finite()).then_some(m)
     }
 
+    /// Calibrated angular rates (rad/s) of raw readings; None when the model is singular.
+    pub fn calibrate(&self, raw: &[Vector3<f64>]) -> Option<Vec<Vector3<f64>>> {
+        let m = self.inverse_matrix()?;
+        Some(raw.iter().map(|w| m * (w - self.bias)).collect())
+    }
+
     /// The nine fitted parameters: K, then E's off-diagonals in [`E_CELLS`] order.
     pub fn params(&self) -> [f64; 9] {
         let mut p = [0.0; 9];

@@ -368,3 +368,23 @@ mod tests {
         assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
     }
 }
+
+/// The export targets by name, in the order the command lists them.
+pub const TARGETS: [&str; 6] = ["imutk", "kalibr", "c", "px4", "ardupilot", "fusion"];
+
+/// The accelerometer export of `cal` for target `name` (one of [`TARGETS`]).
+pub fn to_target(name: &str, cal: &Calibration) -> Result<Export> {
+    use super::{export_autopilot, export_c, export_fusion};
+    match name {
+        "imutk" => to_imutk(cal),
+        "kalibr" => to_kalibr(cal),
+        "c" => export_c::to_c_header(cal),
+        "px4" => export_autopilot::to_px4(cal),
+        "ardupilot" => export_autopilot::to_ardupilot(cal),
+        "fusion" => export_fusion::to_fusion(cal),
+        other => Err(Error::Data(format!(
+            "unknown export target '{other}' (one of {})",
+            TARGETS.join(", ")
+        ))),
+    }
+}
