@@ -227,7 +227,7 @@ def test_gyroscope_with_the_accelerometer_equals_the_command(tmp_path):
 
 def test_every_export_target():
     raw = simulated_log(seed=21)
-    cal = accelcal.calibrate(raw, rate=RATE, unit="m/s^2", g=1.0)
+    cal = accelcal.calibrate(raw, rate=RATE, unit="m/s^2", g=9.81)
     header = cal.export("c")
     assert "accelcal_apply" in header
     for target in ["imutk", "kalibr", "px4", "ardupilot", "fusion"]:

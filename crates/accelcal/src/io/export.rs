@@ -247,6 +247,26 @@ pub(crate) fn yaml_vector(out: &mut String, name: &str, v: &Vector3<f64>) {
     let _ = writeln!(out, "  {name}: [{:.17e}, {:.17e}, {:.17e}]", v.x, v.y, v.z);
 }
 
+/// The export targets by name, in the order the command lists them.
+pub const TARGETS: [&str; 6] = ["imutk", "kalibr", "c", "px4", "ardupilot", "fusion"];
+
+/// The accelerometer export of `cal` for target `name` (one of [`TARGETS`]).
+pub fn to_target(name: &str, cal: &Calibration) -> Result<Export> {
+    use super::{export_autopilot, export_c, export_fusion};
+    match name {
+        "imutk" => to_imutk(cal),
+        "kalibr" => to_kalibr(cal),
+        "c" => export_c::to_c_header(cal),
+        "px4" => export_autopilot::to_px4(cal),
+        "ardupilot" => export_autopilot::to_ardupilot(cal),
+        "fusion" => export_fusion::to_fusion(cal),
+        other => Err(Error::Data(format!(
+            "unknown export target '{other}' (one of {})",
+            TARGETS.join(", ")
+        ))),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -366,25 +386,5 @@ mod tests {
         // first column of M⁻¹·diag(K2); the norm of the quadratic map is largest there.
         let want = (m_inv * Vector3::new(0.02, 0.0, 0.0)).norm() * 1e3;
         assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
-    }
-}
-
-/// The export targets by name, in the order the command lists them.
-pub const TARGETS: [&str; 6] = ["imutk", "kalibr", "c", "px4", "ardupilot", "fusion"];
-
-/// The accelerometer export of `cal` for target `name` (one of [`TARGETS`]).
-pub fn to_target(name: &str, cal: &Calibration) -> Result<Export> {
-    use super::{export_autopilot, export_c, export_fusion};
-    match name {
-        "imutk" => to_imutk(cal),
-        "kalibr" => to_kalibr(cal),
-        "c" => export_c::to_c_header(cal),
-        "px4" => export_autopilot::to_px4(cal),
-        "ardupilot" => export_autopilot::to_ardupilot(cal),
-        "fusion" => export_fusion::to_fusion(cal),
-        other => Err(Error::Data(format!(
-            "unknown export target '{other}' (one of {})",
-            TARGETS.join(", ")
-        ))),
     }
 }
