@@ -42,6 +42,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    output::install_handlers();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Reproduce(a) => cmd::reproduce::run(a),
@@ -54,9 +55,19 @@ fn main() -> ExitCode {
         Command::Navigate(a) => cmd::navigate::run(a),
         Command::Noise(a) => cmd::noise::run(a),
     };
+    // What print! left in the buffer must reach its destination too (a full disk shows here).
+    let result = result.and_then(|()| {
+        std::io::Write::flush(&mut std::io::stdout()).map_err(|error| {
+            anyhow::Error::from(accelcal::Error::Io {
+                path: "standard output".into(),
+                error,
+            })
+        })
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            output::abandon();
             eprintln!("accelcal: error: {e:#}");
             ExitCode::from(output::exit_code(&e))
         }

@@ -1,6 +1,6 @@
 //! `accelcal apply`: calibrated specific force (m/s²) from raw readings.
 
-use crate::output::write_file;
+use crate::output::Outputs;
 use accelcal::io::log::{LogFormat, log_from_table};
 use accelcal::io::{Format, Table, read_calibration};
 use accelcal::model::Inverse;
@@ -25,7 +25,8 @@ pub struct Args {
     rate: Option<f64>,
     /// The CSV file to write: INPUT's columns with ax, ay, az calibrated (m/s²), wx, wy, wz
     /// calibrated (rad/s) when the calibration has a gyroscope, and every other column (t,
-    /// labels) passed through unchanged; t first when made from --rate.
+    /// labels) passed through unchanged; t first when made from --rate (`-`: standard
+    /// output).
     #[arg(long)]
     out: PathBuf,
     /// Replace OUT if it exists.
@@ -35,6 +36,8 @@ pub struct Args {
 
 /// Runs `accelcal apply`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let mut outputs = Outputs::new(a.force, &[&a.calibration, &a.input]);
+    outputs.add(&a.out)?;
     let cal = read_calibration(&a.calibration)?;
     let how = LogFormat {
         format: Some(a.format),
@@ -68,7 +71,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         replaced.push(("t", t.clone()));
     }
     let out = calibrated_table(&table, &replaced)?;
-    write_file(&a.out, &out, a.force)?;
+    outputs.commit(&[out])?;
     eprintln!(
         "accelcal: {} readings calibrated ({} model, g = {} m/s²) -> {}",
         log.len(),

@@ -1,6 +1,6 @@
 //! `accelcal calibrate`: identify the error coefficients from a positions file.
 
-use crate::output::{usage, warn, write_file};
+use crate::output::{Outputs, usage, warn};
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::io::calibration_file::to_json_with_gyro;
 use accelcal::io::read_positions;
@@ -55,16 +55,16 @@ pub struct Args {
     /// nafsa-joint).
     #[arg(long)]
     runs: Option<u64>,
-    /// Seed of a swarm method's random streams.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    /// Seed of a swarm method's random streams (default 1).
+    #[arg(long)]
+    seed: Option<u64>,
     /// Local gravity in m/s² (what 1 g means when the calibration is applied).
     #[arg(long = "g", default_value_t = G_LOCAL)]
     g_local: f64,
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
-    /// The calibration file to write.
+    /// The calibration file to write (`-`: standard output).
     #[arg(long)]
     out: PathBuf,
     /// Also print the calibration JSON on stdout.
@@ -83,19 +83,11 @@ pub struct Args {
 
 /// Runs `accelcal calibrate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if !(a.g_local > 0.0) || !a.g_local.is_finite() {
-        return usage(format!(
-            "--g must be a positive number of m/s², not {}",
-            a.g_local
-        ));
-    }
-    if a.out.exists() && !a.force {
-        return Err(accelcal::Error::Exists(a.out.clone()).into());
-    }
+    let outputs = check_arguments(&a)?;
     let positions = if let Some(column) = &a.log.sections {
         section_positions(&a, column)?
     } else if a.log.is_log(&a.input)? {
-        return calibrate_log(&a);
+        return calibrate_log(&a, outputs);
     } else {
         read_positions(&a.input)?
     };
@@ -130,18 +122,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             } else {
                 100
             });
-            eprintln!(
-                "accelcal: {} with {runs} runs, seed {}",
-                swarm.name(),
-                a.seed
-            );
-            calibrate_swarm(&positions, swarm, runs, a.seed, &units)?
+            let seed = a.seed.unwrap_or(1);
+            eprintln!("accelcal: {} with {runs} runs, seed {seed}", swarm.name());
+            calibrate_swarm(&positions, swarm, runs, seed, &units)?
         }
     };
     for w in &outcome.warnings {
         warn(w);
     }
     let cal = &outcome.calibration;
+    refuse_implausible(cal)?;
     if !cal.not_identifiable.is_empty() {
         warn(&format!(
             "not identifiable from this data (1σ larger than the value): {}",
@@ -156,15 +146,67 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
     let text = serde_json::to_string_pretty(&json)? + "\n";
-    write_file(&a.out, &text, a.force)?;
+    let to_stdout = outputs.uses_stdout();
+    outputs.commit(&[&text])?;
     if a.json {
         print!("{text}");
-    } else {
+    } else if !to_stdout {
         print_summary(cal);
         super::gyro_fit::print_summary(&gyro);
     }
     eprintln!("accelcal: calibration written to {}", a.out.display());
     Ok(())
+}
+
+/// Most runs a swarm method may average (100 four-phase runs take seconds; 10 000, minutes).
+pub(crate) const MAX_RUNS: u64 = 10_000;
+
+/// A fit whose result every other command would refuse to read fails here instead.
+fn refuse_implausible(cal: &accelcal::Calibration) -> anyhow::Result<()> {
+    accelcal::validate::check_calibration(cal).map_err(|(field, why)| {
+        accelcal::Error::Computation(format!(
+            "the fit gave an implausible calibration, not written: {field} {why}"
+        ))
+        .into()
+    })
+}
+
+/// Checks the options against each other and every output path, before any work.
+fn check_arguments(a: &Args) -> anyhow::Result<Outputs> {
+    if let Err(e) = accelcal::validate::check_g_local(a.g_local) {
+        return usage(format!("--g {e}"));
+    }
+    if let Some(runs) = a.runs
+        && !(1..=MAX_RUNS).contains(&runs)
+    {
+        return usage(format!(
+            "--runs must be between 1 and {MAX_RUNS}, not {runs}"
+        ));
+    }
+    if a.method.swarm(a.model).is_none() && (a.runs.is_some() || a.seed.is_some()) {
+        return usage(format!(
+            "--runs and --seed apply to the swarm methods; --method {} is deterministic",
+            if a.method == Method::Lm {
+                "lm"
+            } else {
+                "turntable"
+            }
+        ));
+    }
+    if a.log.sections.is_some() && a.log.plot.is_some() {
+        return usage(
+            "--plot draws the detected static intervals of a raw log; --sections has none",
+        );
+    }
+    if a.json && a.out.as_os_str() == "-" {
+        return usage("--out - already prints the calibration on standard output: drop --json");
+    }
+    let mut outputs = Outputs::new(a.force, &[&a.input]);
+    outputs.add(&a.out)?;
+    if let Some(plot) = &a.log.plot {
+        outputs.add(plot)?;
+    }
+    Ok(outputs)
 }
 
 /// A table of the coefficients with their 1σ, for people.
@@ -320,7 +362,7 @@ fn section_positions(a: &Args, column: &str) -> anyhow::Result<accelcal::Positio
 }
 
 /// `accelcal calibrate LOG`: detection, the automatic threshold and the weighted LM fit.
-fn calibrate_log(a: &Args) -> anyhow::Result<()> {
+fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
     use accelcal::detect::{DetectOptions, calibrate_log};
     if !matches!(a.method, Method::Lm) {
         return usage(
@@ -351,6 +393,7 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
         warn(w);
     }
     let cal = &got.outcome.calibration;
+    refuse_implausible(cal)?;
     if !cal.not_identifiable.is_empty() {
         warn(&format!(
             "not identifiable from this data (1σ larger than the value): {}",
@@ -404,15 +447,23 @@ fn calibrate_log(a: &Args) -> anyhow::Result<()> {
     let gyro = super::gyro_fit::fit(&a.gyro, &log, &got, model)?;
     let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
     let text = serde_json::to_string_pretty(&json)? + "\n";
+    let mut contents = vec![text.clone()];
+    if a.log.plot.is_some() {
+        contents.push(super::plot_intervals::render(
+            &got.intervals,
+            &before,
+            &after,
+            units.g_local,
+        )?);
+    }
+    let to_stdout = outputs.uses_stdout();
+    outputs.commit(&contents)?;
     if let Some(plot) = &a.log.plot {
-        let svg = super::plot_intervals::render(&got.intervals, &before, &after, units.g_local)?;
-        write_file(plot, &svg, a.force)?;
         super::gyro_fit::plot(&gyro, plot, a.force)?;
     }
-    write_file(&a.out, &text, a.force)?;
     if a.json {
         print!("{text}");
-    } else {
+    } else if !to_stdout {
         print_summary(cal);
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
         println!(

@@ -1,7 +1,7 @@
 //! `accelcal export CAL.json --to imutk|kalibr|c|px4|ardupilot|fusion`: the calibration in
 //! another tool's format, or as C for firmware.
 
-use crate::output::{warn, write_file};
+use crate::output::{Outputs, usage, warn};
 use accelcal::io::export::to_target;
 use accelcal::io::read_calibration;
 use std::path::PathBuf;
@@ -45,7 +45,7 @@ pub struct Args {
     /// The format to write.
     #[arg(long, value_enum)]
     to: Target,
-    /// The file to write (default: standard output).
+    /// The file to write (default or `-`: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Write the calibration's gyroscope for imu_tk to this file (with --to imutk).
@@ -61,6 +61,16 @@ pub struct Args {
 
 /// Runs `accelcal export`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let mut outputs = Outputs::new(a.force, &[&a.calibration]);
+    // With --json alone the text is inside the JSON.
+    let path = a.out.as_deref().unwrap_or(std::path::Path::new("-"));
+    let write_text = a.out.is_some() || !a.json;
+    if write_text {
+        outputs.add(path)?;
+    }
+    if a.json && outputs.uses_stdout() {
+        return usage("--json already prints the exported text on standard output: drop --out -");
+    }
     let cal = read_calibration(&a.calibration)?;
     let mut export = to_target(a.to.name(), &cal)?;
     let gyro_out = a.gyro_out.as_deref();
@@ -68,15 +78,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for w in &export.warnings {
         warn(w);
     }
-    if let Some(path) = &a.out {
-        write_file(path, &export.text, a.force)?;
+    let to_file = a.out.is_some() && !outputs.uses_stdout();
+    let texts: &[&str] = if write_text { &[&export.text] } else { &[] };
+    outputs.commit(texts)?;
+    if to_file {
         eprintln!("accelcal: exported to {}", path.display());
     }
     if a.json {
         let v = serde_json::json!({ "to": a.to.name(), "text": export.text, "warnings": export.warnings });
         println!("{}", serde_json::to_string_pretty(&v)?);
-    } else if a.out.is_none() {
-        print!("{}", export.text);
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use crate::cmd::simulate::load_truth;
 use crate::navigation::{
     DEFAULT_G_LOCAL, NavigationOutcome, navigate_calibration, navigate_perfect,
 };
-use crate::output::{usage, write_file};
+use crate::output::{Outputs, usage};
 use accelcal::io::read_calibration;
 use nalgebra::Vector3;
 use serde_json::json;
@@ -69,7 +69,8 @@ pub struct Args {
     /// Seed of the gyro angle random walk and of the calibration draws.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Write the position error against time (CSV t_s,error_nmi, every second) to this file.
+    /// Write the position error against time (CSV t_s,error_nmi, every second) to this file
+    /// (`-`: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Replace OUT if it exists.
@@ -103,6 +104,21 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
         return usage(format!(
             "--hours must be a number > 0 and at most {max_hours:.1}, not {}",
             a.hours
+        ));
+    }
+    // The error is recorded every second: a run ending between two records would report a
+    // largest error below its final one.
+    let seconds = a.hours * 3600.0;
+    if (seconds - seconds.round()).abs() > 1e-6 * seconds.max(1.0) || seconds.round() < 1.0 {
+        return usage(format!(
+            "--hours must last a whole number of seconds (the error is recorded every second):              {} h is {seconds} s",
+            a.hours
+        ));
+    }
+    if !(-180.0..=180.0).contains(&a.lon) {
+        return usage(format!(
+            "--lon must be between -180 and 180 degrees, not {}",
+            a.lon
         ));
     }
     if !(a.rate.is_finite() && (MIN_NAV_RATE_HZ..=MAX_NAV_RATE_HZ).contains(&a.rate)) {
@@ -145,11 +161,15 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let config = config(&a)?;
     // Fail before a run of minutes rather than after it.
-    if let Some(out) = &a.out
-        && out.exists()
-        && !a.force
-    {
-        return Err(accelcal::Error::Exists(out.clone()).into());
+    let truth_file = (a.truth != "paper").then(|| std::path::Path::new(&a.truth));
+    let mut inputs: Vec<&std::path::Path> = truth_file.into_iter().collect();
+    inputs.extend(a.cal.as_deref());
+    let mut outputs = Outputs::new(a.force, &inputs);
+    if let Some(out) = &a.out {
+        outputs.add(out)?;
+        if a.json && outputs.uses_stdout() {
+            return usage("--out - and --json both print on standard output: give one");
+        }
     }
     let bias_g = Vector3::from(a.accel_bias);
     let (outcome, what) = match (&a.cal, &a.truth) {
@@ -189,7 +209,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.seed
     );
     if let Some(out) = &a.out {
-        write_file(out, &series_csv(&outcome.result), a.force)?;
+        let to_stdout = outputs.uses_stdout();
+        outputs.commit(&[series_csv(&outcome.result)])?;
+        if to_stdout {
+            // The series is the output: no table after it.
+            return Ok(());
+        }
         eprintln!("accelcal: error series -> {}", out.display());
     }
     if a.json {

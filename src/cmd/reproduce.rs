@@ -32,10 +32,12 @@ pub struct Args {
 
 /// Runs `accelcal reproduce`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if a.runs < 2 {
-        return crate::output::usage(
-            "--runs must be at least 2 (the report shows spreads over runs)",
-        );
+    let max = crate::cmd::calibrate::MAX_RUNS;
+    if !(2..=max).contains(&a.runs) {
+        return crate::output::usage(format!(
+            "--runs must be between 2 (the report shows spreads over runs) and {max}, not {}",
+            a.runs
+        ));
     }
     if !(a.nav_rate.is_finite()
         && (sins::mechanization::MIN_NAV_RATE_HZ..=sins::mechanization::MAX_NAV_RATE_HZ)
@@ -48,6 +50,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.nav_rate
         ));
     }
+    // Refuse an existing report now, not after the experiment.
+    let outputs = crate::report::planned_outputs(&a.out, a.force)?;
     let started = Instant::now();
     eprintln!(
         "accelcal: reproducing the paper: seed {}, {} runs per setup and method",
@@ -62,7 +66,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut e = experiment::run(&settings)?;
     e.timing
         .insert("total".into(), started.elapsed().as_secs_f64());
-    write_report(&e, &a.out, a.force)?;
+    write_report(&e, outputs)?;
     if a.json {
         let results = crate::report::results::results_json(&e);
         println!("{}", serde_json::to_string_pretty(&results)?);

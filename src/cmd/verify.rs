@@ -37,12 +37,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let positions = match (&a.data, a.simulate) {
         (Some(path), false) => read_positions(path)?,
         (None, true) => {
-            if !(a.noise >= 0.0) || !a.noise.is_finite() {
-                return usage(format!(
-                    "--noise must be a finite number ≥ 0, not {}",
-                    a.noise
-                ));
-            }
+            crate::cmd::simulate::check_noise(a.noise)?;
             eprintln!(
                 "accelcal: fresh paper24 data from Table 2, noise {} g, seed {}",
                 a.noise, a.seed

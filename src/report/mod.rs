@@ -12,13 +12,36 @@ use crate::plot::{Figure, render_figure};
 use accelcal::coefficients::Category;
 use std::path::Path;
 
-/// Writes every output of `e` into `dir` (created if missing), each file written new and
-/// renamed into place; existing files are refused unless `force`.
-pub fn write_report(e: &experiment::Experiment, dir: &Path, force: bool) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|error| accelcal::Error::Io {
-        path: dir.to_path_buf(),
-        error,
-    })?;
+/// The files of a report, in the order [`write_report`] produces them.
+pub const FILES: [&str; 12] = [
+    "report.md",
+    "results.json",
+    "timing.json",
+    "figure1_scale.svg",
+    "figure2_bias.svg",
+    "figure3_misalignment.svg",
+    "figure4_quadratic.svg",
+    "figure5_indicator.svg",
+    "figure7_x_errors.svg",
+    "figure8_y_errors.svg",
+    "figure9_z_errors.svg",
+    "figure10_navigation.svg",
+];
+
+/// The report's outputs in `dir` (created if missing), checked before the experiment runs:
+/// existing files are refused unless `force`.
+pub fn planned_outputs(dir: &Path, force: bool) -> anyhow::Result<crate::output::Outputs> {
+    let mut outputs = crate::output::Outputs::new(force, &[]);
+    outputs.add_in_folder(dir, &FILES)?;
+    Ok(outputs)
+}
+
+/// Writes every output of `e` into the files of `outputs` (from [`planned_outputs`]), all or
+/// none.
+pub fn write_report(
+    e: &experiment::Experiment,
+    outputs: crate::output::Outputs,
+) -> anyhow::Result<()> {
     let mut files: Vec<(&str, String)> = vec![
         ("report.md", markdown::report(e)),
         (
@@ -56,14 +79,13 @@ pub fn write_report(e: &experiment::Experiment, dir: &Path, force: bool) -> anyh
     for (name, figure) in figures {
         files.push((name, render_figure(&figure)?));
     }
-    for (name, _) in &files {
-        let path = dir.join(name);
-        if path.exists() && !force {
-            return Err(accelcal::Error::Exists(path).into());
-        }
+    let names: Vec<&str> = files.iter().map(|(name, _)| *name).collect();
+    if names != FILES {
+        anyhow::bail!(
+            "internal error: the report's files are {}, not those of report::FILES",
+            names.join(", ")
+        );
     }
-    for (name, text) in files {
-        crate::output::write_file(&dir.join(name), &text, force)?;
-    }
-    Ok(())
+    let texts: Vec<String> = files.into_iter().map(|(_, text)| text).collect();
+    outputs.commit(&texts)
 }

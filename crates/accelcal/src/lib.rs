@@ -22,6 +22,7 @@ pub mod simulate;
 pub mod simulate_log;
 pub mod solve;
 pub mod strategy;
+pub mod validate;
 pub mod verify;
 
 pub use calibration::{Calibration, FitSummary};

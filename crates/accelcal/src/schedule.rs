@@ -45,6 +45,10 @@ pub fn random<R: Rng>(m: usize, rng: &mut R) -> Vec<Vector3<f64>> {
     out
 }
 
+/// Most positions of a random schedule: 100 000 fit in seconds, far beyond what a calibration
+/// needs (the bound keeps `random:M` from exhausting memory).
+pub const MAX_RANDOM_POSITIONS: usize = 100_000;
+
 /// A schedule as named on the command line: `paper24` or `random:M`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Schedule {
@@ -81,10 +85,15 @@ impl FromStr for Schedule {
         }
         let m = s
             .strip_prefix("random:")
-            .and_then(|m| m.parse::<usize>().ok())
-            .filter(|&m| m >= 1)
             .ok_or_else(|| format!("unknown schedule '{s}' (expected paper24 or random:M)"))?;
-        Ok(Schedule::Random(m))
+        match m.parse::<u64>() {
+            Ok(m) if (1..=MAX_RANDOM_POSITIONS as u64).contains(&m) => {
+                Ok(Schedule::Random(m as usize))
+            }
+            _ => Err(format!(
+                "random:M takes a whole number of positions M from 1 to {MAX_RANDOM_POSITIONS},                  not '{m}'"
+            )),
+        }
     }
 }
 
@@ -117,5 +126,10 @@ mod tests {
         assert_eq!(Schedule::Random(7).to_string(), "random:7");
         assert!("random:0".parse::<Schedule>().is_err());
         assert!("random:".parse::<Schedule>().is_err());
+        assert!("random:100000".parse::<Schedule>().is_ok());
+        for too_many in ["random:100001", "random:18446744073709551615", "random:1e9"] {
+            let e = too_many.parse::<Schedule>().unwrap_err();
+            assert!(e.contains("from 1 to 100000"), "{e}");
+        }
     }
 }

@@ -71,7 +71,7 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
         file: file.to_string(),
         message,
     };
-    let v: Value = serde_json::from_str(text).map_err(|e| Error::Input {
+    let v: Value = crate::validate::parse_json_unique_keys(text).map_err(|e| Error::Input {
         file: file.to_string(),
         line: e.line(),
         column: e.column().to_string(),
@@ -144,7 +144,7 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
         .get("stopped_by")
         .and_then(|s| serde_json::from_value(s.clone()).ok())
         .unwrap_or_default();
-    Ok(Calibration {
+    let cal = Calibration {
         model,
         g_local,
         output_unit,
@@ -162,7 +162,9 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
             runs: fit["runs"].as_u64().unwrap_or(1) as usize,
             stopped_by,
         },
-    })
+    };
+    crate::validate::validate_calibration(file, &cal)?;
+    Ok(cal)
 }
 
 /// The calibration with its gyroscope, when there is one, as the file's JSON value.
