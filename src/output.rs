@@ -7,12 +7,13 @@
 //! place, `-` for standard output) are those of [`accelcal::io::write`].
 //!
 //! [`install_handlers`] makes the process end cleanly whatever happens around it: SIGINT,
-//! SIGTERM and SIGHUP remove the temporary files before exiting; a closed standard output
+//! SIGTERM and SIGHUP remove the temporary files and what the command had written before
+//! exiting; a closed standard output
 //! (`accelcal … | head`) ends the command quietly, as for any Unix tool; any other failure to
 //! print (a full disk behind `>`) is an error exit that removes the outputs written so far.
 
 use accelcal::Error;
-use accelcal::io::write::{Staged, Target, remove_temporaries};
+use accelcal::io::write::{Staged, Target, remove_temporaries_then};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -197,8 +198,11 @@ pub fn install_handlers() {
         Ok(mut signals) => {
             std::thread::spawn(move || {
                 if let Some(signal) = signals.forever().next() {
-                    eprintln!("accelcal: interrupted: temporary files removed");
-                    remove_temporaries(Some(128 + signal));
+                    remove_temporaries_then(|_| {
+                        abandon();
+                        eprintln!("accelcal: interrupted: no output written");
+                        std::process::exit(128 + signal);
+                    });
                 }
             });
         }
@@ -218,9 +222,11 @@ pub fn install_handlers() {
             .unwrap_or("");
         if let Some(why) = message.strip_prefix(PRINT_FAILED) {
             eprintln!("accelcal: error: standard output: {why}");
-            abandon();
-            // Exit 2 like every other failure to write a file (accelcal::Error::Io).
-            remove_temporaries(Some(2));
+            remove_temporaries_then(|_| {
+                abandon();
+                // Exit 2 like every other failure to write a file (accelcal::Error::Io).
+                std::process::exit(2);
+            });
         }
         default_hook(info);
     }));

@@ -233,15 +233,17 @@ fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     LIVE.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-/// Removes every temporary file this process is writing (for a signal handler); returns how
-/// many it removed. Holds the list until the process exits if `then_exit` is Some, so no
-/// rename can happen afterwards.
-pub fn remove_temporaries(then_exit: Option<i32>) -> usize {
-    remove_where(|_| true, then_exit)
+/// Removes every temporary file this process is writing, then runs `then` with their number
+/// (for a signal handler: clean up and exit) while still holding the list, so that no
+/// temporary file can be renamed into place or made in between.
+pub fn remove_temporaries_then(then: impl FnOnce(usize)) {
+    let mut list = live();
+    let removed = remove_listed(&mut list, |_| true);
+    then(removed);
 }
 
-fn remove_where(which: impl Fn(&Path) -> bool, then_exit: Option<i32>) -> usize {
-    let mut list = live();
+/// Removes the listed temporary files that `which` selects; returns how many it removed.
+fn remove_listed(list: &mut Vec<PathBuf>, which: impl Fn(&Path) -> bool) -> usize {
     let mut removed = 0;
     list.retain(|p| {
         if !which(p) {
@@ -250,9 +252,6 @@ fn remove_where(which: impl Fn(&Path) -> bool, then_exit: Option<i32>) -> usize 
         removed += usize::from(fs::remove_file(p).is_ok());
         false
     });
-    if let Some(code) = then_exit {
-        std::process::exit(code);
-    }
     removed
 }
 
@@ -445,7 +444,7 @@ mod tests {
         );
         assert!(live().contains(&temp));
         // The signal handler's removal (without the exit, and of this test's file only).
-        assert_eq!(remove_where(|t| t == temp, None), 1);
+        assert_eq!(remove_listed(&mut live(), |t| t == temp), 1);
         assert!(!temp.exists());
         assert!(staged.commit().is_err(), "nothing left to rename");
         assert!(!p.exists());
