@@ -268,37 +268,24 @@ fn every_output_is_checked_before_work_and_a_failure_leaves_none() {
     let dir = setup();
     let d = dir.path();
     fs::write(d.join("log.txt"), "0 0 0 1\n").unwrap();
-    // --out and --plot the same file.
-    let o = accelcal(
-        d,
-        &[
+    let log_with = |out: &str, plot: &str| {
+        let args = [
             "calibrate",
             "log.txt",
             "--rate",
             "100",
             "--out",
-            "x.json",
+            out,
             "--plot",
-            "x.json",
-        ],
-    );
-    refused(&o, &["the same file"]);
+            plot,
+        ];
+        accelcal(d, &args)
+    };
+    // --out and --plot the same file.
+    refused(&log_with("x.json", "x.json"), &["the same file"]);
     assert!(!d.join("x.json").exists());
     // A missing folder for one output: the other is not written either.
-    let o = accelcal(
-        d,
-        &[
-            "calibrate",
-            "log.txt",
-            "--rate",
-            "100",
-            "--out",
-            "nodir/x.json",
-            "--plot",
-            "p.svg",
-        ],
-    );
-    refused(&o, &["nodir"]);
+    refused(&log_with("nodir/x.json", "p.svg"), &["nodir"]);
     assert!(!d.join("p.svg").exists());
     // An output that is an input, even with --force.
     let before = fs::read(d.join("p.csv")).unwrap();
