@@ -452,8 +452,23 @@ fn options_that_do_not_apply_and_out_of_range_values_are_errors() {
     refused(&o, &["--lon must be between -180 and 180"]);
     let o = accelcal(d, &["navigate", "--lat", "95"]);
     refused(&o, &["--lat"]);
-    let o = accelcal(d, &["navigate", "--hours", "0.001"]);
-    refused(&o, &["whole number of seconds", "3.6 s"]);
+    // 3.6 s: the run ends between two whole-second records, and its final error counts.
+    let o = accelcal(
+        d,
+        &[
+            "navigate",
+            "--hours",
+            "0.001",
+            "--accel-bias",
+            "1e-3,0,0",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (last, max) = (&v["final_error_nmi"], &v["max_error_nmi"]);
+    assert!(max.as_f64().unwrap() >= last.as_f64().unwrap(), "{v}");
+    assert!(last.as_f64().unwrap() > 0.0, "{v}");
     let o = accelcal(d, &["verify", "c.json", "--simulate", "--noise", "1e308"]);
     refused(&o, &["--noise must be between 0 and 1"]);
     assert!(!d.join("o.json").exists());

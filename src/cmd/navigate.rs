@@ -106,15 +106,6 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
             a.hours
         ));
     }
-    // The error is recorded every second: a run ending between two records would report a
-    // largest error below its final one.
-    let seconds = a.hours * 3600.0;
-    if (seconds - seconds.round()).abs() > 1e-6 * seconds.max(1.0) || seconds.round() < 1.0 {
-        return usage(format!(
-            "--hours must last a whole number of seconds (the error is recorded every second):              {} h is {seconds} s",
-            a.hours
-        ));
-    }
     if !(-180.0..=180.0).contains(&a.lon) {
         return usage(format!(
             "--lon must be between -180 and 180 degrees, not {}",
@@ -161,7 +152,11 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let config = config(&a)?;
     // Fail before a run of minutes rather than after it.
-    let truth_file = (a.truth != "paper").then(|| std::path::Path::new(&a.truth));
+    let truth_file = a
+        .truth
+        .as_deref()
+        .filter(|t| *t != "paper")
+        .map(std::path::Path::new);
     let mut inputs: Vec<&std::path::Path> = truth_file.into_iter().collect();
     inputs.extend(a.cal.as_deref());
     let mut outputs = Outputs::new(a.force, &inputs);
@@ -177,7 +172,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             navigate_perfect(DEFAULT_G_LOCAL, &config, bias_g)?,
             "perfect accelerometers".to_string(),
         ),
-        (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g),
+        (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g, outputs),
         (Some(path), Some(truth_name)) => {
             let cal = read_calibration(path)?;
             let truth = load_truth(truth_name)?;
@@ -228,15 +223,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Most calibrations `--draws` may take: each one is a whole navigation run.
+const MAX_DRAWS: u64 = 1000;
+
 /// `navigate --cal FILE` without --truth: what the calibration's own uncertainty costs.
 fn run_uncertainty(
     a: &Args,
     path: &std::path::Path,
     config: &StaticTestConfig,
     bias_g: Vector3<f64>,
+    outputs: Outputs,
 ) -> anyhow::Result<()> {
-    if a.draws < 2 {
-        return usage("--draws must be at least 2 (the result is a distribution)");
+    if !(2..=MAX_DRAWS).contains(&a.draws) {
+        return usage(format!(
+            "--draws must be between 2 (the result is a distribution) and {MAX_DRAWS} (each \
+             draw is a whole navigation run), not {}",
+            a.draws
+        ));
     }
     let cal = read_calibration(path)?;
     eprintln!(
@@ -254,7 +257,7 @@ fn run_uncertainty(
     );
     let cost = crate::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
     if let Some(out) = &a.out {
-        write_file(out, &series_csv(&cost.reference), a.force)?;
+        outputs.commit(&[series_csv(&cost.reference)])?;
         eprintln!(
             "accelcal: error series of the calibration itself -> {}",
             out.display()

@@ -359,7 +359,7 @@ where
     if !final_error_nmi.is_finite() {
         return Err(SinsError::Diverged);
     }
-    let (imax, max_error_nmi) =
+    let (imax, mut max_error_nmi) =
         error_nmi
             .iter()
             .copied()
@@ -368,10 +368,17 @@ where
                 (0, f64::NEG_INFINITY),
                 |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
             );
+    let mut max_error_time_s = times_s[imax];
+    // A run that ends between two whole seconds ends after the last record: its final error
+    // counts for the largest too (else a 3.6 s run reports a largest error below its final).
+    if final_error_nmi > max_error_nmi {
+        max_error_nmi = final_error_nmi;
+        max_error_time_s = total_steps as f64 / rate;
+    }
     Ok(StaticTestResult {
         hours: config.hours,
         rate_hz: rate,
-        max_error_time_s: times_s[imax],
+        max_error_time_s,
         times_s,
         error_nmi,
         north_error_m,
