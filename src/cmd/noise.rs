@@ -3,7 +3,7 @@
 //! its 1σ.
 
 use super::calibrate::LogReadOptions;
-use crate::output::{usage, warn, write_file};
+use crate::output::{Outputs, usage, warn};
 use accelcal::detect::{DetectOptions, Detector};
 use accelcal::io::log::{Log, median_step, read_log};
 use accelcal::io::read_calibration;
@@ -62,10 +62,12 @@ pub struct Sensor {
 
 /// Runs `accelcal noise`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    for p in std::iter::once(&a.out).chain(&a.plot) {
-        if p.exists() && !a.force {
-            return Err(accelcal::Error::Exists(p.clone()).into());
-        }
+    let mut inputs = vec![a.input.as_path()];
+    inputs.extend(a.cal.as_deref());
+    let mut outputs = Outputs::new(a.force, &inputs);
+    outputs.add(&a.out)?;
+    if let Some(plot) = &a.plot {
+        outputs.add(plot)?;
     }
     let accel_scale = match (&a.cal, a.unit.as_deref()) {
         (Some(_), Some(_)) => {
@@ -148,11 +150,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     let yaml = kalibr_yaml(&log, rate, &sensors);
-    if let Some(plot) = &a.plot {
-        let svg = super::noise_plot::render(&sensors, &log.file)?;
-        write_file(plot, &svg, a.force)?;
+    let mut contents = vec![yaml];
+    if a.plot.is_some() {
+        contents.push(super::noise_plot::render(&sensors, &log.file)?);
     }
-    write_file(&a.out, &yaml, a.force)?;
+    outputs.commit(&contents)?;
     if a.json {
         println!(
             "{}",
