@@ -5,7 +5,7 @@ use crate::cmd::simulate::load_truth;
 use crate::navigation::{
     DEFAULT_G_LOCAL, NavigationOutcome, navigate_calibration, navigate_perfect,
 };
-use crate::output::{usage, write_file};
+use crate::output::{Outputs, usage};
 use accelcal::io::read_calibration;
 use nalgebra::Vector3;
 use serde_json::json;
@@ -69,7 +69,8 @@ pub struct Args {
     /// Seed of the gyro angle random walk and of the calibration draws.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Write the position error against time (CSV t_s,error_nmi, every second) to this file.
+    /// Write the position error against time (CSV t_s,error_nmi, every second) to this file
+    /// (`-`: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Replace OUT if it exists.
@@ -103,6 +104,12 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
         return usage(format!(
             "--hours must be a number > 0 and at most {max_hours:.1}, not {}",
             a.hours
+        ));
+    }
+    if !(-180.0..=180.0).contains(&a.lon) {
+        return usage(format!(
+            "--lon must be between -180 and 180 degrees, not {}",
+            a.lon
         ));
     }
     if !(a.rate.is_finite() && (MIN_NAV_RATE_HZ..=MAX_NAV_RATE_HZ).contains(&a.rate)) {
@@ -145,11 +152,19 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let config = config(&a)?;
     // Fail before a run of minutes rather than after it.
-    if let Some(out) = &a.out
-        && out.exists()
-        && !a.force
-    {
-        return Err(accelcal::Error::Exists(out.clone()).into());
+    let truth_file = a
+        .truth
+        .as_deref()
+        .filter(|t| *t != "paper")
+        .map(std::path::Path::new);
+    let mut inputs: Vec<&std::path::Path> = truth_file.into_iter().collect();
+    inputs.extend(a.cal.as_deref());
+    let mut outputs = Outputs::new(a.force, &inputs);
+    if let Some(out) = &a.out {
+        outputs.add(out)?;
+        if a.json && outputs.uses_stdout() {
+            return usage("--out - and --json both print on standard output: give one");
+        }
     }
     let bias_g = Vector3::from(a.accel_bias);
     let (outcome, what) = match (&a.cal, &a.truth) {
@@ -157,7 +172,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             navigate_perfect(DEFAULT_G_LOCAL, &config, bias_g)?,
             "perfect accelerometers".to_string(),
         ),
-        (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g),
+        (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g, outputs),
         (Some(path), Some(truth_name)) => {
             let cal = read_calibration(path)?;
             let truth = load_truth(truth_name)?;
@@ -189,7 +204,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.seed
     );
     if let Some(out) = &a.out {
-        write_file(out, &series_csv(&outcome.result), a.force)?;
+        let to_stdout = outputs.uses_stdout();
+        outputs.commit(&[series_csv(&outcome.result)])?;
+        if to_stdout {
+            // The series is the output: no table after it.
+            return Ok(());
+        }
         eprintln!("accelcal: error series -> {}", out.display());
     }
     if a.json {
@@ -203,15 +223,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Most calibrations `--draws` may take: each one is a whole navigation run.
+const MAX_DRAWS: u64 = 1000;
+
 /// `navigate --cal FILE` without --truth: what the calibration's own uncertainty costs.
 fn run_uncertainty(
     a: &Args,
     path: &std::path::Path,
     config: &StaticTestConfig,
     bias_g: Vector3<f64>,
+    outputs: Outputs,
 ) -> anyhow::Result<()> {
-    if a.draws < 2 {
-        return usage("--draws must be at least 2 (the result is a distribution)");
+    if !(2..=MAX_DRAWS).contains(&a.draws) {
+        return usage(format!(
+            "--draws must be between 2 (the result is a distribution) and {MAX_DRAWS} (each \
+             draw is a whole navigation run), not {}",
+            a.draws
+        ));
     }
     let cal = read_calibration(path)?;
     eprintln!(
@@ -229,7 +257,7 @@ fn run_uncertainty(
     );
     let cost = crate::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
     if let Some(out) = &a.out {
-        write_file(out, &series_csv(&cost.reference), a.force)?;
+        outputs.commit(&[series_csv(&cost.reference)])?;
         eprintln!(
             "accelcal: error series of the calibration itself -> {}",
             out.display()

@@ -23,6 +23,7 @@ pub mod simulate_log;
 pub mod simulate_motion;
 pub mod solve;
 pub mod strategy;
+pub mod validate;
 pub mod verify;
 
 pub use calibration::{Calibration, FitSummary};
