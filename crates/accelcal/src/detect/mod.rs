@@ -34,6 +34,10 @@ use crate::positions::{Position, Positions};
 use nalgebra::Vector3;
 use stillness::{RestNoise, StillnessOptions, check_static_at, rest_noise};
 
+/// The smallest ς reference, relative to (1 g)²: sixteen f32 epsilons, the rounding of the
+/// f32 activity series.
+const ROUNDING_FLOOR: f64 = 16.0 * f32::EPSILON as f64;
+
 /// Settings of the detector.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DetectOptions {
@@ -311,12 +315,14 @@ impl<'a> Detector<'a> {
         let rest = rest_noise(log, initial, &opts.stillness)?;
         let mut accel = Activity {
             sigma: activity_series(&log.accel, half, &gaps),
-            // Noise-free or fully quantized data has no rest noise: any change is motion.
+            // Noise-free data has no rest noise, but ς is kept in f32 and its rounding in a
+            // rest reaches a few f32 epsilons of (1 g)²: below that floor, rounding would be
+            // taken for motion and the rests lost.
             reference: rest
                 .accel_sd
                 .component_mul(&rest.accel_sd)
                 .norm()
-                .max(f64::MIN_POSITIVE),
+                .max(ROUNDING_FLOOR * rest.one_g * rest.one_g),
         };
         let gyro = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
             (Some(g), Some(bias), Some(sd)) => {

@@ -202,12 +202,13 @@ pub fn rest_noise(
     }
     let (gyro_bias, gyro_sd) = match &log.gyro {
         Some(g) => {
-            let count: usize = blocks.iter().map(|r| r.len()).sum();
-            let bias = blocks
+            // The median of the block means, per axis: one quiet block that catches the start
+            // of a slow turn would pull a plain mean past the rate limit of every rest.
+            let means: Vec<Vector3<f64>> = blocks
                 .iter()
-                .flat_map(|r| g[r.clone()].iter())
-                .sum::<Vector3<f64>>()
-                / count as f64;
+                .map(|r| g[r.clone()].iter().sum::<Vector3<f64>>() / r.len() as f64)
+                .collect();
+            let bias = Vector3::from_fn(|axis, _| median(means.iter().map(|m| m[axis]).collect()));
             // Noise-free data has no rest noise: floor it at 1e-9 of the largest rate in the
             // log, so that rounding is not taken for a turn.
             let largest = g.iter().fold(0.0f64, |m, v| m.max((v - bias).amax()));
