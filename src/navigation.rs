@@ -1,12 +1,12 @@
-//! The navigation experiment's accelerometer (SPEC §8.3, paper §7.2): what a navigator receives
+//! The navigation experiment's accelerometer (paper §7.2; docs/navigation.md): what a navigator receives
 //! from a sensor with true coefficients after it has been calibrated with identified ones.
 //!
 //! The chain, per sample, from the true specific force f (body frame, m/s²):
 //!
 //! 1. A = f / g_local + bias (g): the specific force the sensor sees;
-//! 2. N = forward(truth, A): its raw output (SPEC §2);
+//! 2. N = forward(truth, A): its raw output (docs/model.md);
 //! 3. Â = Inverse(identified)·N (g): the calibrated reading;
-//! 4. for a gauge-fixed calibration, Âᵇ = Qᵀ·Â with the truth's RQ rotation Q (SPEC §4, §8.3);
+//! 4. for a gauge-fixed calibration, Âᵇ = Qᵀ·Â with the truth's RQ rotation Q (docs/navigation.md, The test);
 //! 5. Âᵇ · g_local (m/s²) goes to the navigator.
 //!
 //! This module is the only place that joins the `accelcal` and `sins` crates (neither depends on
@@ -21,7 +21,7 @@ use anyhow::Context;
 use nalgebra::{Matrix3, Vector3};
 use sins::{StaticImu, StaticTestConfig, StaticTestResult, run_static_test};
 
-/// Local gravity (m/s²) used when no calibration supplies one (SPEC §1).
+/// Local gravity (m/s²) used when no calibration supplies one (the paper's Tables 5–6).
 pub const DEFAULT_G_LOCAL: f64 = 9.80655;
 
 /// The prepared sensor chain of steps 1–5 above. Everything that does not depend on the sample
@@ -39,7 +39,7 @@ pub struct SensorChain {
 impl SensorChain {
     /// Prepares the chain.
     ///
-    /// - `truth`: the sensor's true coefficients (SPEC §2, raw unit per g), in the body frame;
+    /// - `truth`: the sensor's true coefficients (docs/model.md, raw unit per g), in the body frame;
     /// - `identified`: the calibration's coefficients;
     /// - `g_local`: m/s² per g, finite and positive;
     /// - `gauge_rotation`: `Some(Q)` for a gauge-fixed calibration, where Q is the rotation from
@@ -128,7 +128,7 @@ impl SensorChain {
 #[derive(Clone, Debug)]
 pub struct NavigationOutcome {
     /// The static test with the calibrated output in the body frame (for a gauge-fixed
-    /// calibration, after the Qᵀ rotation of SPEC §8.3).
+    /// calibration, after the Qᵀ rotation of docs/navigation.md).
     pub result: StaticTestResult,
     /// For a gauge-fixed calibration: the same test without the Qᵀ rotation, i.e. with the
     /// accelerometer-to-gyro misalignment Q that a real system's gyro calibration or alignment
@@ -143,7 +143,7 @@ pub struct NavigationOutcome {
 ///
 /// When `gauge_fixed` (the calibration's model is gauge12 or gauge9, see
 /// [`accelcal::Model::is_gauge_fixed`]) the calibrated output is rotated into the body frame
-/// with the truth's Q (SPEC §8.3) and the uncorrected test is run too, in parallel on a second
+/// with the truth's Q (docs/navigation.md) and the uncorrected test is run too, in parallel on a second
 /// thread (same gyros and seed). Errors as [`SensorChain::new`], on an invalid `config` or
 /// truth whose RQ rotation does not exist, and when the identified inverse fails at the static
 /// specific force.
@@ -393,7 +393,7 @@ mod tests {
         .apply(f);
         // Without correction the output is the force in the gauge frame, Q·f; the difference
         // from f is ~146″ = 7.1e-4 rad of 9.7 m/s², so the check is far from trivial. What is
-        // left is K2 evaluated in the rotated frame: ≲ 1e-9 g (SPEC §4) ≈ 1e-8 m/s².
+        // left is K2 evaluated in the rotated frame: ≲ 1e-9 g ≈ 1e-8 m/s².
         assert!((raw - f).amax() > 1e-3, "{raw:?}");
         assert!((raw - q * f).amax() < 1e-8, "{raw:?}");
         assert!((back - f).amax() < 1e-8, "{back:?}");
@@ -428,7 +428,7 @@ mod tests {
 
     #[test]
     fn bias_alone_gives_the_schuler_peak() {
-        // SPEC §8.3: a bias ∇ gives a Schuler oscillation of peak 2R∇/g = 127.6 m for 1e-5 g.
+        // Error theory (docs/navigation.md): a bias ∇ gives a Schuler oscillation of peak 2R∇/g = 127.6 m for 1e-5 g.
         // Perfect gyros isolate it; 2 h covers the first maximum (~42 min). Foucault coupling
         // and the east/north split move the peak by a few %, hence the 10 % band.
         let config = StaticTestConfig {
@@ -463,7 +463,7 @@ mod tests {
         assert!(out.result.final_error_nmi.is_finite());
     }
 
-    /// The 24-hour test of SPEC §8.3 for the Table 2 truth's Q, with the truth's own gauge12 form
+    /// The 24-hour test (docs/navigation.md) for the Table 2 truth's Q, with the truth's own gauge12 form
     /// as the calibration (perfect but for Q). 10 Hz instead of 100 Hz: the unit is at rest, so
     /// the inputs are constant and the step size hardly matters (measured: the Q-only 24 h
     /// error is 2.1322078 nmi at 10 Hz and 2.1322084 nmi at 100 Hz).
@@ -506,7 +506,7 @@ mod tests {
 
         // Uncorrected: a level unit's calibrated gravity is tilted by the horizontal part of Q's
         // third column, 85.5″ of the 146.5″ (the z part turns heading only and costs nothing at
-        // rest). That is a horizontal bias ∇ = tilt (g), whose Schuler peak is 2R∇/g (SPEC §8.3).
+        // rest). That is a horizontal bias ∇ = tilt (g), whose Schuler peak is 2R∇/g (docs/navigation.md).
         // The navigation error is linear in small errors, so the Q part is the difference of
         // the error vectors with and without correction, whatever the gyros do.
         let q = gauged.rotation;
@@ -531,7 +531,7 @@ mod tests {
             (max_q / peak_nmi - 1.0).abs() < 0.01,
             "{max_q} vs {peak_nmi}"
         );
-        // SPEC: "about 2 nmi in 24 h". With perfect gyros it is 2.1322 nmi (at 10 and 100 Hz);
+        // Expected: "about 2 nmi in 24 h" (docs/navigation.md). With perfect gyros it is 2.1322 nmi (at 10 and 100 Hz);
         // the gyros' errors couple with Q only at second order (~1e-5 rad × 4e-4), so 0.01 nmi.
         assert!((final_q - 2.1322).abs() < 0.01, "{final_q}");
         // And the total uncorrected error is visibly not the perfect one.

@@ -1,4 +1,4 @@
-//! `accelcal navigate`: the static navigation test of SPEC §8.3 (paper §7.2) with perfect or
+//! `accelcal navigate`: the static navigation test of the paper's §7.2 (docs/navigation.md) with perfect or
 //! calibrated accelerometers.
 
 use crate::cmd::simulate::load_truth;

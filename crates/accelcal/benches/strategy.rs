@@ -1,5 +1,5 @@
 //! Whole identification runs on the standard case: one four-phase NAFSA run (the paper's
-//! scheme, start = Table 2) and one joint whitened NAFSA run (SPEC §6.2). Divide a run's
+//! scheme, start = Table 2) and one joint whitened NAFSA run (docs/swarms.md). Divide a run's
 //! evaluations (printed once) by its median time for evaluations per second.
 
 use accelcal::coefficients::{COUNT, Coefficients, TABLE2};

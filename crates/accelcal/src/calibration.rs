@@ -4,14 +4,14 @@ use crate::coefficients::{COUNT, Coefficients, Model, NAMES};
 use crate::gauge::not_identifiable;
 use std::collections::BTreeMap;
 
-/// How a calibration was obtained (the `fit` object of the calibration file, SPEC §9).
+/// How a calibration was obtained (the `fit` object of the calibration file, docs/formats.md).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FitSummary {
     /// The method: lm, turntable, nafsa, oafsa, safsa or nafsa-joint.
     pub method: String,
     /// Number of positions m.
     pub positions: usize,
-    /// σ of SPEC §3 at the solution (g²).
+    /// σ at the solution (g²; docs/model.md, The residual).
     pub sigma: f64,
     /// RMS over positions of |Â_j| − 1 (g).
     pub residual_rms_g: f64,
@@ -55,7 +55,7 @@ pub struct Units {
     pub g_local: f64,
 }
 
-/// The default local gravity of SPEC §1 (the paper's Tables 5–6), m/s².
+/// The default local gravity (the paper's Tables 5–6), m/s².
 pub const G_LOCAL: f64 = 9.80655;
 
 impl Default for Units {

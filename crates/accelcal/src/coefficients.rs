@@ -1,5 +1,5 @@
-//! The 15 named error coefficients of the static model (SPEC §1), their categories, and the
-//! parameterizations ("models") that say which of them a fit may move (SPEC §4).
+//! The 15 named error coefficients of the static model (docs/model.md), their categories, and the
+//! parameterizations ("models") that say which of them a fit may move (docs/model.md, Gauges).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -9,7 +9,7 @@ use std::str::FromStr;
 /// Number of coefficients in the full static error model.
 pub const COUNT: usize = 15;
 
-/// Canonical coefficient names, in the canonical order of SPEC §1.
+/// Canonical coefficient names, in the canonical order of docs/model.md.
 pub const NAMES: [&str; COUNT] = [
     "Kx", "Ky", "Kz", "A0x", "A0y", "A0z", "Exz", "Exy", "Eyz", "Eyx", "Ezy", "Ezx", "K2x", "K2y",
     "K2z",
@@ -87,7 +87,7 @@ pub fn index_of(name: &str) -> Option<usize> {
     NAMES.iter().position(|n| *n == name)
 }
 
-/// One full set of the 15 coefficients, in canonical order (SPEC §1).
+/// One full set of the 15 coefficients, in canonical order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coefficients(pub [f64; COUNT]);
 
@@ -154,7 +154,7 @@ impl Coefficients {
     }
 }
 
-/// Which coefficients a fit may move; the others are held at given values (SPEC §4).
+/// Which coefficients a fit may move; the others are held at given values (docs/model.md, Gauges).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Model {

@@ -1,4 +1,4 @@
-//! The gauge freedom of gravity-only calibration (SPEC §4): the RQ mapping of any coefficient
+//! The gauge freedom of gravity-only calibration (docs/model.md, Gauges): the RQ mapping of any coefficient
 //! set into the upper-triangular gauge, covariance and Cramér–Rao bounds, and the rank check
 //! that names unobservable coefficients.
 
@@ -76,7 +76,7 @@ pub fn to_gauge12(c: &Coefficients) -> Option<Gauged> {
 }
 
 /// The inverse mapping: coefficients `g` of the gauge frame expressed in a frame rotated by
-/// `q` from it, i.e. M = R·Q with R = diag(K')·E' (SPEC §4, the paper15 result).
+/// `q` from it, i.e. M = R·Q with R = diag(K')·E' (how a paper15 fit is returned).
 pub fn from_gauge(g: &Coefficients, q: &Matrix3<f64>) -> Coefficients {
     let m = g.linear_matrix() * q;
     let k = m.diagonal();
@@ -85,7 +85,7 @@ pub fn from_gauge(g: &Coefficients, q: &Matrix3<f64>) -> Coefficients {
     Coefficients::from_parts(k, a0, &e, g.k2())
 }
 
-/// Singular value ratio below which JᵀJ counts as rank-deficient (SPEC §4).
+/// Singular value ratio below which JᵀJ counts as rank-deficient.
 pub const RANK_RATIO: f64 = 1e-10;
 
 /// The covariance structure (JᵀJ)⁻¹ of a fit, computed on column-scaled J so that units do
@@ -187,7 +187,7 @@ impl Information {
 }
 
 /// Cramér–Rao lower bound (1σ per free coefficient) for white noise `noise_g` (g per axis) on
-/// each position mean: CRLB = 4σ_n²·(JᵀJ)⁻¹ at the truth (SPEC §4). δ_j ≈ 2·A_j·n_j has
+/// each position mean: CRLB = 4σ_n²·(JᵀJ)⁻¹ at the truth. δ_j ≈ 2·A_j·n_j has
 /// variance 4σ_n² because |A_j| = 1.
 pub fn crlb(info: &Information, noise_g: f64) -> [Option<f64>; COUNT] {
     info.std(4.0 * noise_g * noise_g)

@@ -1,5 +1,5 @@
 //! accelcal: calibration of triaxial accelerometers from static positions, without a
-//! turntable (Gao, Guan & Wang 2015, with the corrections of SPEC.md).
+//! turntable (Gao, Guan & Wang 2015, with the corrections listed in docs/model.md).
 //!
 //! Data flows one way: readings → [`positions`] → identification ([`solve`]) →
 //! [`calibration::Calibration`] → use ([`model::Inverse`]).

@@ -1,4 +1,4 @@
-//! The static error model (SPEC §2, eq. 15) and its inverse.
+//! The static error model (the paper's eq. 15; docs/model.md) and its inverse.
 
 use crate::coefficients::Coefficients;
 use nalgebra::{Matrix3, Vector3};
@@ -20,10 +20,10 @@ pub enum InverseError {
     NoConvergence([f64; 3]),
 }
 
-/// Steps the inverse may take before it gives up (SPEC §2).
+/// Steps the inverse may take before it gives up.
 const MAX_STEPS: usize = 8;
 /// Above this contraction factor estimate the plain fixed point is too slow; Newton is used.
-/// SPEC §2 says 0.1, but a factor of 0.1 needs about 15 fixed-point steps to reach 1e-15 g,
+/// The paper switches at 0.1, but a factor of 0.1 needs about 15 fixed-point steps to reach 1e-15 g,
 /// more than the 8 allowed, so readings would fail to calibrate; at 0.01 the fixed point
 /// needs at most 8 and Newton (quadratic) takes over above it.
 const NEWTON_ABOVE: f64 = 0.01;
@@ -189,7 +189,7 @@ impl Inverse {
         (converged && sum.is_finite()).then_some(sum)
     }
 
-    /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (SPEC §2).
+    /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (docs/model.md, the inverse).
     #[cold]
     fn apply_newton(
         &self,

@@ -1,4 +1,4 @@
-//! The gravity-norm residuals δ_j = |Â_j|² − 1, the indicator σ (SPEC §3), and the analytic
+//! The gravity-norm residuals δ_j = |Â_j|² − 1, the indicator σ (docs/model.md, The residual), and the analytic
 //! Jacobian of δ with respect to the coefficients.
 //!
 //! The Jacobian follows from the implicit function theorem: Â solves F(Â, θ) = 0 with

@@ -1,4 +1,4 @@
-//! Simulated static positions (SPEC §7): N = model(A + n) with white Gaussian noise n.
+//! Simulated static positions (docs/reproduction.md, The data): N = model(A + n) with white Gaussian noise n.
 
 use crate::coefficients::Coefficients;
 use crate::model::forward;
@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 /// The noise of the standard case: Table 4's bias stability, 1e-5 g per axis on each mean.
 pub const STANDARD_NOISE_G: f64 = 1e-5;
 
-/// The random stream of simulated noise for Monte Carlo run `run` (SPEC §5 "Randomness"):
+/// The random stream of simulated noise for Monte Carlo run `run` (docs/swarms.md, Randomness):
 /// stream 2³² + run, apart from the optimizer streams 0, 1, ….
 pub fn noise_rng(seed: u64, run: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -1,4 +1,4 @@
-//! Simulated raw logs for the detector (SPEC §7): static intervals of given lengths with
+//! Simulated raw logs for the detector: static intervals of given lengths with
 //! per-sample noise, joined by smooth rotations (slerp over 1–3 s with a smoothstep speed
 //! profile, so that the motion starts and ends at rest as a hand's does).
 

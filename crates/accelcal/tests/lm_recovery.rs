@@ -151,7 +151,7 @@ fn lm_reaches_the_crlb_on_paper24_and_the_crlb_matches_the_reference() {
         for (name, want) in &reference {
             let k = accelcal::coefficients::index_of(name).unwrap();
             let got = bound[k].unwrap();
-            // SPEC §4: reproduce the reference to ±5 % (ours is exact: agree to 1e-4).
+            // The reference must be reproduced to ±5 % (ours is exact: agree to 1e-4).
             assert!(
                 (got / want - 1.0).abs() < 0.05,
                 "{key} {name}: {got:e} vs {want:e}"

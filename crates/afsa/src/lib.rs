@@ -1,4 +1,4 @@
-//! Artificial fish swarm optimizers: SAFSA, OAFSA and NAFSA (SPEC.md §5), generic over the
+//! Artificial fish swarm optimizers: SAFSA, OAFSA and NAFSA (docs/swarms.md), generic over the
 //! objective, as argmin 0.11 solvers.
 //!
 //! Each solver ([`Safsa`], [`Oafsa`], [`Nafsa`]) implements `argmin::core::Solver` over

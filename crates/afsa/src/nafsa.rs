@@ -1,4 +1,4 @@
-//! NAFSA (SPEC §5.3): per-dimension Visual shrunk by a random contraction factor, individual
+//! NAFSA (paper §4): per-dimension Visual shrunk by a random contraction factor, individual
 //! behaviour (prey + random move) and group behaviour (towards the centre or the best).
 
 use crate::core::{Core, objective};
@@ -10,7 +10,7 @@ use argmin::core::{CostFunction, Error, KV, Problem, Solver, TerminationStatus};
 use rand::RngCore;
 use rand_chacha::ChaCha8Rng;
 
-/// NAFSA parameters (SPEC §5.3, Table 1).
+/// NAFSA parameters (the paper's Table 1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NafsaConfig {
     /// N, the number of fish (default 50).

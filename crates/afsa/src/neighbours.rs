@@ -1,5 +1,5 @@
 //! Who sees whom in a SAFSA snapshot: the best better neighbour of a fish and the crowd
-//! around a point, with "within Visual" meaning |(a − b) ⊘ Visual| < 1 (SPEC §5.1).
+//! around a point, with "within Visual" meaning |(a − b) ⊘ Visual| < 1.
 //!
 //! Positions are divided by Visual once per iteration and stored in order of increasing
 //! value, so a fish's best neighbour is the first better fish in that order that lies within

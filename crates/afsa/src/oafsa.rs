@@ -1,4 +1,4 @@
-//! OAFSA (SPEC §5.2): SAFSA with Visual and Step attenuated by eq. 7 and an automated
+//! OAFSA (paper §3): SAFSA with Visual and Step attenuated by eq. 7 and an automated
 //! secondary initialization when the run stagnates or diverges.
 
 use crate::core::{Core, objective};
@@ -32,7 +32,7 @@ pub struct OafsaConfig {
 }
 
 impl OafsaConfig {
-    /// SPEC §5.2 defaults around the caller's Visual₀ and Step₀.
+    /// Defaults around the caller's Visual₀ and Step₀.
     pub fn new(visual: Vec<f64>, step: Vec<f64>) -> Self {
         OafsaConfig {
             base: SafsaConfig::new(visual, step),

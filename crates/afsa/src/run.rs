@@ -16,11 +16,11 @@ use rayon::prelude::*;
 /// Which algorithm to run, with its parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Algorithm {
-    /// Standard AFSA (SPEC §5.1).
+    /// Standard AFSA (paper §2).
     Safsa(SafsaConfig),
-    /// AFSA with attenuated Visual/Step and secondary initialization (SPEC §5.2).
+    /// AFSA with attenuated Visual/Step and secondary initialization (paper §3).
     Oafsa(OafsaConfig),
-    /// Novel AFSA with contraction factor (SPEC §5.3).
+    /// Novel AFSA with contraction factor (paper §4).
     Nafsa(NafsaConfig),
 }
 
@@ -139,7 +139,7 @@ impl RunResult {
     }
 }
 
-/// The random stream of Monte Carlo run `run` (SPEC §5 "Randomness").
+/// The random stream of Monte Carlo run `run` (docs/swarms.md, Randomness).
 pub fn run_rng(seed: u64, run: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(run);

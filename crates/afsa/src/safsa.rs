@@ -1,4 +1,4 @@
-//! SAFSA, the standard artificial fish swarm (SPEC §5.1): swarm, follow, prey and free move
+//! SAFSA, the standard artificial fish swarm (paper §2): swarm, follow, prey and free move
 //! with the crowd factor and the bulletin, one synchronous step per iteration.
 
 use crate::core::{Core, objective};
@@ -11,7 +11,7 @@ use argmin::core::{CostFunction, Error, KV, Problem, Solver, TerminationStatus};
 use rand::RngCore;
 use rand_chacha::ChaCha8Rng;
 
-/// SAFSA parameters (SPEC §5.1). Visual and Step take one value (all dimensions) or one per
+/// SAFSA parameters. Visual and Step take one value (all dimensions) or one per
 /// dimension.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SafsaConfig {
@@ -28,7 +28,7 @@ pub struct SafsaConfig {
 }
 
 impl SafsaConfig {
-    /// SPEC §5.1 defaults around the caller's Visual and Step.
+    /// Defaults around the caller's Visual and Step.
     pub fn new(visual: Vec<f64>, step: Vec<f64>) -> Self {
         SafsaConfig {
             fish: 50,

@@ -2,7 +2,7 @@
 //! that all three algorithms are built from.
 //!
 //! Every random number comes from [`u01`], drawn dimension by dimension, so a move's draws
-//! are fully determined by the order of the calls (SPEC §5 "Randomness").
+//! are fully determined by the order of the calls (docs/swarms.md, Randomness).
 
 use crate::error::AfsaError;
 use rand::RngCore;

@@ -1,4 +1,4 @@
-//! When a run stops (SPEC §5 "Termination") and how the reason is reported.
+//! When a run stops (docs/swarms.md, Termination) and how the reason is reported.
 
 use crate::error::AfsaError;
 use argmin::core::TerminationReason;
@@ -16,12 +16,12 @@ pub struct Termination {
     /// Stop after this many consecutive stalled iterations (`u64::MAX` disables the rule).
     pub patience: u64,
     /// Optional limit on objective evaluations, checked between iterations (so a run may
-    /// overshoot by one iteration's evaluations). Not in SPEC §5; used for fixed budgets.
+    /// overshoot by one iteration's evaluations). Not one of the paper's rules; used for fixed budgets.
     pub max_evaluations: Option<u64>,
 }
 
 impl Default for Termination {
-    /// SPEC §5 defaults: G_max = 60, target 1e-8, tol 1e-12 (relative), patience 10.
+    /// Defaults: G_max = 60, target 1e-8, tol 1e-12 (relative), patience 10.
     fn default() -> Self {
         Termination {
             g_max: 60,

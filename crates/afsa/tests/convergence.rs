@@ -1,5 +1,5 @@
 //! Each algorithm reaches 1e-6 on the 10-D sphere within a stated budget; NAFSA with Table 1's
-//! contraction shrinks Visual at the rate SPEC §5.3 states.
+//! contraction shrinks Visual at the rate docs/swarms.md (NAFSA) states.
 
 use afsa::*;
 
@@ -84,7 +84,7 @@ fn nafsa_reaches_1e6_on_sphere10_within_25000_evaluations() {
 
 /// Median of Visual/Visual₀ after `g` iterations over 1000 seeds, NAFSA with Table 1 defaults.
 /// Visual/Visual₀ is a product of g independent U(1e-6, 0.999999) factors, so its median is
-/// about exp(−median of Gamma(g, 1)): 9.4e-3 for g = 5, 6.3e-5 for g = 10 (SPEC §5.3).
+/// about exp(−median of Gamma(g, 1)): 9.4e-3 for g = 5, 6.3e-5 for g = 10.
 fn median_visual_ratio(g: u64) -> f64 {
     let algo = Algorithm::Nafsa(NafsaConfig::new(vec![0.5]));
     let mut ratios = run_many(1000, 99, |_, rng| {

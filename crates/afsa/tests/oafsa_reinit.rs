@@ -1,4 +1,4 @@
-//! OAFSA's automated secondary initialization (SPEC §5.2).
+//! OAFSA's automated secondary initialization (docs/swarms.md, OAFSA).
 
 use afsa::*;
 

@@ -17,7 +17,7 @@ pub const GRAVITY_EQUATOR_M_S2: f64 = 9.780_325_335_9;
 pub const SOMIGLIANA_K: f64 = 0.001_931_852_652_41;
 /// WGS-84 `m = ω² a² b / GM` used by the free-air correction (dimensionless).
 pub const GRAVITY_RATIO_M: f64 = 0.003_449_786_506_84;
-/// One international nautical mile, m (the paper's 1851.8518 m is not used; SPEC §8.3).
+/// One international nautical mile, m (the paper's 1851.8518 m is not used; docs/navigation.md).
 pub const NAUTICAL_MILE_M: f64 = 1852.0;
 
 /// Heights accepted by [`Geodetic`], m: the second-order free-air expansion of normal gravity is
@@ -78,7 +78,7 @@ impl Geodetic {
         )
     }
 
-    /// The default place of the paper's static test (SPEC §8.3): 45.78° N, 126.68° E, 150 m.
+    /// The default place of the paper's static test (paper §7.2): 45.78° N, 126.68° E, 150 m.
     pub fn harbin() -> Self {
         Self {
             latitude_rad: 45.78f64.to_radians(),
@@ -193,7 +193,7 @@ pub(crate) fn transport_rate(v: NedVector, r: &Radii, h: f64, tan_lat: f64) -> N
 }
 
 /// The horizontal position error of the paper's eq. 19 in nautical miles:
-/// `sqrt((ΔL·a)² + (Δλ·a·cos L)²) / 1852`, with `a` the WGS-84 semi-major axis (SPEC §8.3: R = a),
+/// `sqrt((ΔL·a)² + (Δλ·a·cos L)²) / 1852`, with `a` the WGS-84 semi-major axis (R = a),
 /// `L` the true latitude, and `Δλ` wrapped to (−π, π].
 #[inline]
 pub fn position_error_nmi(truth: &Geodetic, computed: &Geodetic) -> f64 {

@@ -1,4 +1,4 @@
-//! The NED strapdown mechanization (SPEC §8.2).
+//! The NED strapdown mechanization (docs/navigation.md, Mechanization).
 //!
 //! One [`Navigator::step`] consumes one IMU sample and advances attitude, velocity and position by
 //! one sample interval `T`:

@@ -1,4 +1,4 @@
-//! The static navigation test of SPEC §8.3 (paper §7.2).
+//! The static navigation test of the paper's §7.2 (docs/navigation.md).
 //!
 //! A unit sits at rest at a known place. Its gyros see the Earth rate plus a bias and angle random
 //! walk; its accelerometers see the reaction to gravity passed through an error function that the
@@ -23,7 +23,7 @@ pub const RAD_S_PER_DEG_H: f64 = std::f64::consts::PI / 180.0 / 3600.0;
 pub const RAD_SQRT_S_PER_DEG_SQRT_H: f64 = std::f64::consts::PI / 180.0 / 60.0;
 /// Longest accepted navigation or alignment duration, s (about 116 days).
 pub const MAX_DURATION_S: f64 = 1e7;
-/// Default alignment duration of [`Alignment::Coarse`], s (SPEC §8.3: the first 60 s).
+/// Default alignment duration of [`Alignment::Coarse`], s (the first 60 s).
 pub const DEFAULT_ALIGNMENT_S: f64 = 60.0;
 
 /// The gyro triad's errors.
@@ -54,7 +54,7 @@ impl GyroErrors {
         }
     }
 
-    /// SPEC §8.3's FOG-grade default: 0.01 °/h bias on each axis, 0.001 °/√h angle random walk.
+    /// The FOG-grade default: 0.01 °/h bias on each axis, 0.001 °/√h angle random walk.
     pub fn fog_default() -> Self {
         Self::from_deg_per_hour([0.01; 3], 0.001)
     }
@@ -93,7 +93,7 @@ impl Default for GyroErrors {
 /// How the navigator gets its initial attitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Alignment {
-    /// Start from the true attitude (SPEC §8.3 default).
+    /// Start from the true attitude (the default).
     TrueAttitude,
     /// Analytic coarse alignment ([`coarse_align`]) from the mean of the first `duration_s` (s)
     /// of samples. Those samples are simulated before navigation starts; the navigation clock
@@ -105,7 +105,7 @@ pub enum Alignment {
 }
 
 impl Alignment {
-    /// Coarse alignment over SPEC §8.3's first 60 s.
+    /// Coarse alignment over the first 60 s.
     pub const fn coarse_60s() -> Self {
         Self::Coarse {
             duration_s: DEFAULT_ALIGNMENT_S,
@@ -113,7 +113,7 @@ impl Alignment {
     }
 }
 
-/// The static test's configuration. [`Default`] gives SPEC §8.3's case: 45.78° N, 126.68° E,
+/// The static test's configuration. [`Default`] gives the paper's case: 45.78° N, 126.68° E,
 /// 150 m, level, heading 0, FOG-grade gyros, true initial attitude, 100 Hz, 24 h, seed 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticTestConfig {

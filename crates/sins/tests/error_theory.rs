@@ -1,4 +1,4 @@
-//! The static navigation test against inertial error theory (SPEC §8.3, issue 6).
+//! The static navigation test against inertial error theory (docs/navigation.md; issue 6).
 //!
 //! Reference values (WGS-84 a = 6378137 m, L = 45.78° N, ω_ie = 7.292115e-5 rad/s,
 //! ω_s = √(g/R) ≈ 1.2405e-3 rad/s):

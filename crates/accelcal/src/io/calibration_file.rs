@@ -1,4 +1,4 @@
-//! The calibration file (SPEC §9): versioned JSON with all 15 named coefficients and, from
+//! The calibration file (docs/formats.md, Calibration files): versioned JSON with all 15 named coefficients and, from
 //! version 2 on, an optional `gyroscope` object (issue 12). Version 1 files still read.
 
 use crate::calibration::{Calibration, FitSummary};
@@ -29,7 +29,7 @@ fn names(indices: &[usize]) -> Value {
     Value::Array(indices.iter().map(|&k| Value::from(NAMES[k])).collect())
 }
 
-/// The calibration as the JSON value of SPEC §9 (keys in the order written there).
+/// The calibration as its JSON value (keys in the order docs/formats.md shows).
 pub fn to_json(c: &Calibration) -> Value {
     let std: [Option<f64>; COUNT] = c.std;
     json!({

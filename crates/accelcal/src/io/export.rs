@@ -1,6 +1,6 @@
 //! Exports of a calibration to other tools' formats.
 //!
-//! accelcal's model (SPEC §2) is N = diag(K)·E·A + K⊙A0 + K2⊙A², A in g; with M = diag(K)·E
+//! accelcal's model (docs/model.md) is N = diag(K)·E·A + K⊙A0 + K2⊙A², A in g; with M = diag(K)·E
 //! and K2 = 0, a calibrated reading in m/s² is a = g·M⁻¹·(N − b) with b = K⊙A0 (raw units).
 //!
 //! * **imu_tk** (`.calib`, read by `CalibratedTriad::load`): a = T·K·(raw − b), T the

@@ -1,4 +1,4 @@
-//! Levenberg–Marquardt on the gravity-norm residuals δ (SPEC §5.4), with the analytic
+//! Levenberg–Marquardt on the gravity-norm residuals δ (docs/model.md, The residual), with the analytic
 //! Jacobian, over the free coefficients of a model.
 
 use super::{check_count, check_finite, data_start, get_free, set_free};
@@ -38,7 +38,7 @@ impl LmFit {
     }
 }
 
-/// The warning of SPEC §4 for a gravity-norm fit of all 15 coefficients.
+/// The warning (docs/model.md, Gauges) for a gravity-norm fit of all 15 coefficients.
 pub const PAPER15_WARNING: &str = "paper15 with the gravity norm: three rotation combinations \
     of the misalignments are unobservable (about x: Eyx with -Ezx; about y: Exy with -Ezy; \
     about z: Exz with -Eyz). The fit is solved in gauge12 and expressed in the start's frame; \
@@ -118,7 +118,7 @@ fn weights(positions: &Positions, c: &Coefficients) -> Result<Option<Vec<f64>>> 
     Ok(Some(w.into_iter().map(|v| v / mean).collect()))
 }
 
-/// Fits `model` to `positions` by LM from the data-derived start of SPEC §5.4 (never the
+/// Fits `model` to `positions` by LM from the data-derived start of [`data_start`] (never the
 /// truth). Coefficients the model holds fixed take their values from `fixed_values`
 /// (normally zero; a known K2 for gauge9). paper15 is solved in gauge12 and expressed in the
 /// start's frame, with a warning.

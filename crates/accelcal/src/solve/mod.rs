@@ -1,5 +1,5 @@
 //! Solvers: Levenberg–Marquardt on the gravity norm, and the conventional turntable
-//! calibration when orientations are known (SPEC §5.4).
+//! calibration when orientations are known.
 
 pub mod lm;
 pub mod turntable;
@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::model::Inverse;
 use nalgebra::Vector3;
 
-/// The data-derived start of SPEC §5.4: per axis K_i = (max − min)/2 and
+/// The data-derived start (never the truth): per axis K_i = (max − min)/2 and
 /// A0_i = (max + min)/(2·K_i), from the ±1 g extremes; E = 0. The quadratic terms (and any
 /// other coefficient the start does not set) come from `base`, normally zero.
 pub fn data_start(readings: &[Vector3<f64>], base: &Coefficients) -> Result<Coefficients> {
@@ -36,7 +36,7 @@ pub fn data_start(readings: &[Vector3<f64>], base: &Coefficients) -> Result<Coef
     Ok(c)
 }
 
-/// An error unless there are at least p + 3 positions for p free coefficients (SPEC §4).
+/// An error unless there are at least p + 3 positions for p free coefficients, so that Σδ²/(m − p) is an estimate.
 pub fn check_count(m: usize, p: usize) -> Result<()> {
     if m < p + 3 {
         return Err(Error::Data(format!(
@@ -48,7 +48,7 @@ pub fn check_count(m: usize, p: usize) -> Result<()> {
     Ok(())
 }
 
-/// σ (g², SPEC §3) and the RMS of |Â_j| − 1 (g) of `readings` calibrated with `c`.
+/// σ (g², docs/model.md, The residual) and the RMS of |Â_j| − 1 (g) of `readings` calibrated with `c`.
 pub fn fit_quality(c: &Coefficients, readings: &[Vector3<f64>]) -> Result<(f64, f64)> {
     let inv = Inverse::new(c)?;
     let (mut sum_delta, mut sum_norm) = (0.0, 0.0);

@@ -1,4 +1,4 @@
-//! The conventional turntable calibration (the paper's "conventional calibration", SPEC §5.4):
+//! The conventional turntable calibration (the paper's "conventional calibration"):
 //! with known orientations every axis is linear in its unknowns and is solved by least squares.
 
 use super::check_finite;

@@ -1,4 +1,4 @@
-//! The paper's category-wise identification (Algorithm 1, SPEC §6.1): scale factors, then
+//! The paper's category-wise identification (Algorithm 1; docs/swarms.md): scale factors, then
 //! biases, misalignments and quadratic terms, each optimized by a swarm with the others
 //! held, repeated in rounds.
 
@@ -13,11 +13,11 @@ use rand_chacha::ChaCha8Rng;
 /// The swarm optimizer run inside each phase.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SwarmKind {
-    /// Standard AFSA (SPEC §5.1).
+    /// Standard AFSA (docs/swarms.md, SAFSA).
     Safsa,
-    /// Optimal AFSA (SPEC §5.2).
+    /// Optimal AFSA (docs/swarms.md, OAFSA).
     Oafsa,
-    /// Novel AFSA (SPEC §5.3), the paper's method.
+    /// Novel AFSA (docs/swarms.md, NAFSA), the paper's method.
     Nafsa,
 }
 
@@ -81,7 +81,7 @@ impl Default for FourPhaseConfig {
 
 impl FourPhaseConfig {
     /// The optimizer for one category, with Table 1's Visual₀ (SAFSA and OAFSA use
-    /// Step₀ = Visual₀/2, SPEC §6.1).
+    /// Step₀ = Visual₀/2).
     pub fn algorithm(&self, category: Category) -> Algorithm {
         let visual = table1_visual(category).to_vec();
         let step: Vec<f64> = visual.iter().map(|v| v / 2.0).collect();
@@ -169,7 +169,7 @@ pub struct FourPhaseRun {
 }
 
 /// Runs the four-phase scheme from `start` on raw readings `readings`, drawing every random
-/// number from `rng` (one stream carried through every phase and round, SPEC §5).
+/// number from `rng` (one stream carried through every phase and round; docs/swarms.md, Randomness).
 pub fn four_phase(
     readings: &[Vector3<f64>],
     start: &Coefficients,
@@ -203,8 +203,8 @@ pub fn four_phase(
                 rng,
             )?;
             evaluations += result.evaluations;
-            // The phase's best replaces the current values (SPEC §6.1) even when it is worse
-            // than the start: the start itself is not a fish (SPEC §5).
+            // The phase's best replaces the current values (Algorithm 1) even when it is worse
+            // than the start: the start itself is not a fish (docs/swarms.md).
             current.0[category.indices()].copy_from_slice(&result.best_x);
             sigma = result.best_f;
             phases.push(PhaseRecord {

@@ -1,4 +1,4 @@
-//! accelcal's improvement on the paper's scheme (SPEC §6.2): one NAFSA over every free
+//! accelcal's improvement on the paper's scheme (docs/swarms.md): one NAFSA over every free
 //! coefficient of a gauge model at once, in coordinates whitened by the Cramér–Rao bound at
 //! the start, so that one Visual fits every dimension.
 
@@ -35,7 +35,7 @@ pub struct JointConfig {
 impl Default for JointConfig {
     /// Measured on the standard case (100 noise draws, paper24, 1e-5 g): with Visual₀ = 300,
     /// CF ∈ [0.94, 1] and 250 iterations (≈ 65 000 evaluations) the RMS error is within
-    /// 1.05× LM's for every coefficient; SPEC §6.2's starting point (1000, [0.97, 1], 500
+    /// 1.05× LM's for every coefficient; the first design's point (1000, [0.97, 1], 500
     /// iterations, ≈ 130 000 evaluations) is no better (1.06×); 200 iterations at CF ≥ 0.93
     /// drift to 1.16×. The data-derived start lies within about 30 whitened units of the
     /// truth, so Visual₀ = 300 keeps a tenfold margin.

@@ -1,4 +1,4 @@
-//! Monte Carlo repetition (SPEC §6.1 "MCS"): the same identification run many times with
+//! Monte Carlo repetition (the paper's "MCS"; docs/swarms.md): the same identification run many times with
 //! independent random streams, on the same data (`seeds`) or on fresh noise (`noise`), in
 //! parallel with results that do not depend on the thread count.
 
@@ -24,7 +24,7 @@ impl McsMode {
     }
 }
 
-/// Runs `job(run, rng)` for every run with the optimizer stream of that run (SPEC §5:
+/// Runs `job(run, rng)` for every run with the optimizer stream of that run (docs/swarms.md, Randomness:
 /// `seed_from_u64(seed)`, `set_stream(run)`), in parallel, results in run order.
 pub fn repeat<T: Send>(
     runs: u64,

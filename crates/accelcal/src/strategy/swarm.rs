@@ -27,7 +27,7 @@ pub const SWARM_STD_NOTE: &str = "1σ are the data's uncertainty from the gauge1
 pub enum SwarmMethod {
     /// The paper's four-phase scheme with this optimizer in every phase (paper15).
     FourPhase(SwarmKind),
-    /// One NAFSA over all free coefficients of `model`, whitened (SPEC §6.2).
+    /// One NAFSA over all free coefficients of `model`, whitened (docs/swarms.md).
     Joint(Model),
 }
 
