@@ -1,12 +1,13 @@
-//! The navigation experiment's accelerometer (paper §7.2; docs/navigation.md): what a navigator receives
-//! from a sensor with true coefficients after it has been calibrated with identified ones.
+//! The navigation experiment's accelerometer (paper §7.2; docs/navigation.md): what a navigator
+//! receives from a sensor with true coefficients after it has been calibrated with identified ones.
 //!
 //! The chain, per sample, from the true specific force f (body frame, m/s²):
 //!
 //! 1. A = f / g_local + bias (g): the specific force the sensor sees;
 //! 2. N = forward(truth, A): its raw output (docs/model.md);
 //! 3. Â = Inverse(identified)·N (g): the calibrated reading;
-//! 4. for a gauge-fixed calibration, Âᵇ = Qᵀ·Â with the truth's RQ rotation Q (docs/navigation.md, The test);
+//! 4. for a gauge-fixed calibration, Âᵇ = Qᵀ·Â with the truth's RQ rotation Q (docs/navigation.md,
+//!    The test);
 //! 5. Âᵇ · g_local (m/s²) goes to the navigator.
 //!
 //! This module is the only place that joins the `accelcal` and `sins` crates (neither depends on
@@ -39,7 +40,8 @@ pub struct SensorChain {
 impl SensorChain {
     /// Prepares the chain.
     ///
-    /// - `truth`: the sensor's true coefficients (docs/model.md, raw unit per g), in the body frame;
+    /// - `truth`: the sensor's true coefficients (docs/model.md, raw unit per g), in the body
+    ///   frame;
     /// - `identified`: the calibration's coefficients;
     /// - `g_local`: m/s² per g, finite and positive;
     /// - `gauge_rotation`: `Some(Q)` for a gauge-fixed calibration, where Q is the rotation from
@@ -143,8 +145,8 @@ pub struct NavigationOutcome {
 ///
 /// When `gauge_fixed` (the calibration's model is gauge12 or gauge9, see
 /// [`accelcal::Model::is_gauge_fixed`]) the calibrated output is rotated into the body frame
-/// with the truth's Q (docs/navigation.md) and the uncorrected test is run too, in parallel on a second
-/// thread (same gyros and seed). Errors as [`SensorChain::new`], on an invalid `config` or
+/// with the truth's Q (docs/navigation.md) and the uncorrected test is run too, in parallel on a
+/// second thread (same gyros and seed). Errors as [`SensorChain::new`], on an invalid `config` or
 /// truth whose RQ rotation does not exist, and when the identified inverse fails at the static
 /// specific force.
 pub fn navigate_coefficients(
@@ -428,9 +430,9 @@ mod tests {
 
     #[test]
     fn bias_alone_gives_the_schuler_peak() {
-        // Error theory (docs/navigation.md): a bias ∇ gives a Schuler oscillation of peak 2R∇/g = 127.6 m for 1e-5 g.
-        // Perfect gyros isolate it; 2 h covers the first maximum (~42 min). Foucault coupling
-        // and the east/north split move the peak by a few %, hence the 10 % band.
+        // Error theory (docs/navigation.md): a bias ∇ gives a Schuler oscillation of peak 2R∇/g =
+        // 127.6 m for 1e-5 g. Perfect gyros isolate it; 2 h covers the first maximum (~42 min).
+        // Foucault coupling and the east/north split move the peak by a few %, hence the 10 % band.
         let config = StaticTestConfig {
             hours: 2.0,
             rate_hz: 10.0,
@@ -463,9 +465,9 @@ mod tests {
         assert!(out.result.final_error_nmi.is_finite());
     }
 
-    /// The 24-hour test (docs/navigation.md) for the Table 2 truth's Q, with the truth's own gauge12 form
-    /// as the calibration (perfect but for Q). 10 Hz instead of 100 Hz: the unit is at rest, so
-    /// the inputs are constant and the step size hardly matters (measured: the Q-only 24 h
+    /// The 24-hour test (docs/navigation.md) for the Table 2 truth's Q, with the truth's own
+    /// gauge12 form as the calibration (perfect but for Q). 10 Hz instead of 100 Hz: the unit is at
+    /// rest, so the inputs are constant and the step size hardly matters (measured: the Q-only 24 h
     /// error is 2.1322078 nmi at 10 Hz and 2.1322084 nmi at 100 Hz).
     #[test]
     fn gauge_rotation_costs_nautical_miles_and_the_correction_removes_it() {
@@ -506,9 +508,9 @@ mod tests {
 
         // Uncorrected: a level unit's calibrated gravity is tilted by the horizontal part of Q's
         // third column, 85.5″ of the 146.5″ (the z part turns heading only and costs nothing at
-        // rest). That is a horizontal bias ∇ = tilt (g), whose Schuler peak is 2R∇/g (docs/navigation.md).
-        // The navigation error is linear in small errors, so the Q part is the difference of
-        // the error vectors with and without correction, whatever the gyros do.
+        // rest). That is a horizontal bias ∇ = tilt (g), whose Schuler peak is 2R∇/g
+        // (docs/navigation.md). The navigation error is linear in small errors, so the Q part is
+        // the difference of the error vectors with and without correction, whatever the gyros do.
         let q = gauged.rotation;
         let tilt = q[(0, 2)].hypot(q[(1, 2)]);
         let peak_nmi = 2.0 * sins::earth::SEMI_MAJOR_AXIS_M * tilt / 1852.0;
@@ -531,7 +533,8 @@ mod tests {
             (max_q / peak_nmi - 1.0).abs() < 0.01,
             "{max_q} vs {peak_nmi}"
         );
-        // Expected: "about 2 nmi in 24 h" (docs/navigation.md). With perfect gyros it is 2.1322 nmi (at 10 and 100 Hz);
+        // Expected: "about 2 nmi in 24 h" (docs/navigation.md). With perfect gyros it is
+        // 2.1322 nmi (at 10 and 100 Hz);
         // the gyros' errors couple with Q only at second order (~1e-5 rad × 4e-4), so 0.01 nmi.
         assert!((final_q - 2.1322).abs() < 0.01, "{final_q}");
         // And the total uncorrected error is visibly not the perfect one.

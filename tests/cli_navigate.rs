@@ -81,9 +81,9 @@ fn json_and_error_series_for_a_bias_alone() {
     assert_eq!(num(&v, "hours"), 2.0);
     assert_eq!(num(&v, "rate_hz"), 10.0);
     assert!(v.get("uncorrected_final_error_nmi").is_none());
-    // Error theory (docs/navigation.md): a 1e-5 g bias alone gives a Schuler oscillation of peak 2R∇/g = 127.6 m,
-    // the first maximum half a Schuler period (84.4/2 min) in. Foucault modulation and the
-    // position dependence of R move both by a few %, hence 10 %.
+    // Error theory (docs/navigation.md): a 1e-5 g bias alone gives a Schuler oscillation of peak
+    // 2R∇/g = 127.6 m, the first maximum half a Schuler period (84.4/2 min) in. Foucault modulation
+    // and the position dependence of R move both by a few %, hence 10 %.
     let max_m = num(&v, "max_error_nmi") * 1852.0;
     assert!((max_m / 127.6 - 1.0).abs() < 0.1, "{max_m} m");
     let t_max = num(&v, "max_error_time_s");
@@ -147,8 +147,8 @@ fn gauge_fixed_calibration_reports_the_rotated_and_the_uncorrected_error() {
 
     // With perfect gyros the uncorrected error is Q's alone: a level unit's calibrated gravity
     // is tilted by the horizontal part of Q's third column, a horizontal bias ∇ = tilt (g) whose
-    // Schuler peak (at ~42 min, inside the 2 h) is 2R∇/g (docs/navigation.md); 1 % covers the Foucault
-    // modulation over 2 h. Corrected, the error is numerical noise.
+    // Schuler peak (at ~42 min, inside the 2 h) is 2R∇/g (docs/navigation.md); 1 % covers the
+    // Foucault modulation over 2 h. Corrected, the error is numerical noise.
     let v = with(&[
         "--cal",
         "g.json",

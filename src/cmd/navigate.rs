@@ -1,5 +1,5 @@
-//! `accelcal navigate`: the static navigation test of the paper's §7.2 (docs/navigation.md) with perfect or
-//! calibrated accelerometers.
+//! `accelcal navigate`: the static navigation test of the paper's §7.2 (docs/navigation.md) with
+//! perfect or calibrated accelerometers.
 
 use crate::cmd::simulate::load_truth;
 use crate::navigation::{

@@ -1,4 +1,5 @@
-//! `accelcal simulate`: static positions of a sensor with known coefficients (docs/reproduction.md, The data).
+//! `accelcal simulate`: static positions of a sensor with known coefficients (docs/reproduction.md,
+//! The data).
 
 use crate::output::{Outputs, usage, warn};
 use accelcal::coefficients::{Coefficients, TABLE2};

@@ -1,6 +1,6 @@
-//! The gauge freedom of gravity-only calibration (docs/model.md, Gauges): the RQ mapping of any coefficient
-//! set into the upper-triangular gauge, covariance and Cramér–Rao bounds, and the rank check
-//! that names unobservable coefficients.
+//! The gauge freedom of gravity-only calibration (docs/model.md, Gauges): the RQ mapping of any
+//! coefficient set into the upper-triangular gauge, covariance and Cramér–Rao bounds, and the rank
+//! check that names unobservable coefficients.
 
 use crate::coefficients::{COUNT, Coefficients, NAMES};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};

@@ -23,8 +23,8 @@ pub enum InverseError {
 /// Steps the inverse may take before it gives up.
 const MAX_STEPS: usize = 8;
 /// Above this contraction factor estimate the plain fixed point is too slow; Newton is used.
-/// The paper switches at 0.1, but a factor of 0.1 needs about 15 fixed-point steps to reach 1e-15 g,
-/// more than the 8 allowed, so readings would fail to calibrate; at 0.01 the fixed point
+/// The paper switches at 0.1, but a factor of 0.1 needs about 15 fixed-point steps to reach
+/// 1e-15 g, more than the 8 allowed, so readings would fail to calibrate; at 0.01 the fixed point
 /// needs at most 8 and Newton (quadratic) takes over above it.
 const NEWTON_ABOVE: f64 = 0.01;
 /// Convergence threshold on the change of Â between steps (g).
@@ -189,7 +189,8 @@ impl Inverse {
         (converged && sum.is_finite()).then_some(sum)
     }
 
-    /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (docs/model.md, the inverse).
+    /// Newton steps with Jacobian M + 2·diag(K2⊙A), for strong nonlinearity (docs/model.md, the
+    /// inverse).
     #[cold]
     fn apply_newton(
         &self,

@@ -1,5 +1,5 @@
-//! The gravity-norm residuals δ_j = |Â_j|² − 1, the indicator σ (docs/model.md, The residual), and the analytic
-//! Jacobian of δ with respect to the coefficients.
+//! The gravity-norm residuals δ_j = |Â_j|² − 1, the indicator σ (docs/model.md, The residual), and
+//! the analytic Jacobian of δ with respect to the coefficients.
 //!
 //! The Jacobian follows from the implicit function theorem: Â solves F(Â, θ) = 0 with
 //! F = K⊙(E·A + A0) + K2⊙A² − N, so ∂Â/∂θ = −J_A⁻¹·∂F/∂θ with J_A = M + 2·diag(K2⊙Â), and

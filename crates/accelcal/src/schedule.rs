@@ -1,5 +1,6 @@
 //! Orientation schedules: the paper's 24-position turntable sequence and random orientations
-//! (docs/reproduction.md, The data). Each orientation is the true specific force A in g, in the reference frame.
+//! (docs/reproduction.md, The data). Each orientation is the true specific force A in g, in the
+//! reference frame.
 
 use nalgebra::Vector3;
 use rand::Rng;

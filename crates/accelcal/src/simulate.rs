@@ -1,4 +1,5 @@
-//! Simulated static positions (docs/reproduction.md, The data): N = model(A + n) with white Gaussian noise n.
+//! Simulated static positions (docs/reproduction.md, The data): N = model(A + n) with white
+//! Gaussian noise n.
 
 use crate::coefficients::Coefficients;
 use crate::model::forward;

@@ -227,7 +227,8 @@ pub fn benchmark_log_text() -> String {
 
 /// The gyroscope benchmark log: 51 000 rows at 100 Hz of a MEMS-like IMU (accelerometer as in
 /// [`benchmark_log_text`], in m/s²; gyroscope in rad/s with 1–2 % scale errors, misalignments
-/// up to 0.8°, 1e-3 rad/s noise), 38 rests of 10.5–12.5 s (the last one cut at 51 000 rows) joined by 1–3 s turns. Deterministic.
+/// up to 0.8°, 1e-3 rad/s noise), 38 rests of 10.5–12.5 s (the last one cut at 51 000 rows) joined
+/// by 1–3 s turns. Deterministic.
 pub fn gyro_benchmark_log() -> SimulatedLog {
     use nalgebra::Matrix3;
     let mut c = Coefficients([0.0; crate::coefficients::COUNT]);

@@ -6,9 +6,9 @@
 //! Setup (the same for every method): budget B = 2000·D evaluations; the best value among the
 //! first B evaluations counts. Each seed draws one start point uniformly in the box (from its
 //! own stream, 2^32 + seed), shared by all methods. Swarm parameters: N = 50, Visual₀ = ¼ of
-//! the box width per dimension, Step₀ = Visual₀/2 (as in the four-phase scheme), δ = 0.618, try_number = 5;
-//! OAFSA's G_max = B/(3N) (its attenuation horizon); NAFSA with Table 1's CF ∈ [1e-6,
-//! 0.999999] and, as "NAFSA†", with a gentler CF ∈ [0.97, 1]. No target or stall rule: every
+//! the box width per dimension, Step₀ = Visual₀/2 (as in the four-phase scheme), δ = 0.618,
+//! try_number = 5; OAFSA's G_max = B/(3N) (its attenuation horizon); NAFSA with Table 1's CF ∈
+//! [1e-6, 0.999999] and, as "NAFSA†", with a gentler CF ∈ [0.97, 1]. No target or stall rule: every
 //! method spends the budget. PSO: 40 particles, argmin's default weights. Nelder–Mead: the
 //! initial simplex is the start plus 5 % of the box width along each axis, on f(clamp(x)).
 

@@ -54,7 +54,7 @@ impl<R: RngCore> Core<R> {
         self.start.len()
     }
 
-    /// Draws and evaluates the initial swarm (docs/swarms.md, initial swarm) and writes trace row 0.
+    /// Draws and evaluates the initial swarm (docs/swarms.md) and writes trace row 0.
     pub(crate) fn init<O>(
         &mut self,
         problem: &mut Problem<O>,

@@ -16,7 +16,8 @@ pub struct Termination {
     /// Stop after this many consecutive stalled iterations (`u64::MAX` disables the rule).
     pub patience: u64,
     /// Optional limit on objective evaluations, checked between iterations (so a run may
-    /// overshoot by one iteration's evaluations). Not one of the paper's rules; used for fixed budgets.
+    /// overshoot by one iteration's evaluations). Not one of the paper's rules; used for fixed
+    /// budgets.
     pub max_evaluations: Option<u64>,
 }
 

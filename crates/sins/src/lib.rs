@@ -1,4 +1,5 @@
-//! Strapdown inertial navigation for accelcal's navigation experiment (paper §7.2; docs/navigation.md).
+//! Strapdown inertial navigation for accelcal's navigation experiment (paper §7.2;
+//! docs/navigation.md).
 //!
 //! - [`earth`]: the WGS-84 ellipsoid, radii of curvature, Somigliana normal gravity with the
 //!   free-air correction, Earth and transport rates, and the eq. 19 position error.
@@ -16,7 +17,7 @@
 //! use nalgebra::Vector3;
 //! use sins::{Alignment, GyroErrors, StaticTestConfig, run_static_test};
 //!
-//! // The paper's place and the default gyros; a short run here, the experiment uses the default 24 h.
+//! // The paper's place and gyros; a short run here, the experiment uses the default 24 h.
 //! let config = StaticTestConfig {
 //!     hours: 0.05,
 //!     gyro: GyroErrors::from_deg_per_hour([0.01; 3], 0.001),

@@ -1,5 +1,6 @@
-//! The calibration file (docs/formats.md, Calibration files): versioned JSON with all 15 named coefficients and, from
-//! version 2 on, an optional `gyroscope` object (issue 12). Version 1 files still read.
+//! The calibration file (docs/formats.md, Calibration files): versioned JSON with all 15 named
+//! coefficients and, from version 2 on, an optional `gyroscope` object (issue 12). Version 1 files
+//! still read.
 
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model, NAMES, index_of};

@@ -1,5 +1,5 @@
-//! Levenberg–Marquardt on the gravity-norm residuals δ (docs/model.md, The residual), with the analytic
-//! Jacobian, over the free coefficients of a model.
+//! Levenberg–Marquardt on the gravity-norm residuals δ (docs/model.md, The residual), with the
+//! analytic Jacobian, over the free coefficients of a model.
 
 use super::{check_count, check_finite, data_start, get_free, set_free};
 use crate::coefficients::{Coefficients, Model};

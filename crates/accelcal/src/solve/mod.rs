@@ -36,7 +36,8 @@ pub fn data_start(readings: &[Vector3<f64>], base: &Coefficients) -> Result<Coef
     Ok(c)
 }
 
-/// An error unless there are at least p + 3 positions for p free coefficients, so that Σδ²/(m − p) is an estimate.
+/// An error unless there are at least p + 3 positions for p free coefficients, so that Σδ²/(m − p)
+/// is an estimate.
 pub fn check_count(m: usize, p: usize) -> Result<()> {
     if m < p + 3 {
         return Err(Error::Data(format!(
@@ -48,7 +49,8 @@ pub fn check_count(m: usize, p: usize) -> Result<()> {
     Ok(())
 }
 
-/// σ (g², docs/model.md, The residual) and the RMS of |Â_j| − 1 (g) of `readings` calibrated with `c`.
+/// σ (g², docs/model.md, The residual) and the RMS of |Â_j| − 1 (g) of `readings` calibrated with
+/// `c`.
 pub fn fit_quality(c: &Coefficients, readings: &[Vector3<f64>]) -> Result<(f64, f64)> {
     let inv = Inverse::new(c)?;
     let (mut sum_delta, mut sum_norm) = (0.0, 0.0);

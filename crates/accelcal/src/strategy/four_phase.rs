@@ -169,7 +169,8 @@ pub struct FourPhaseRun {
 }
 
 /// Runs the four-phase scheme from `start` on raw readings `readings`, drawing every random
-/// number from `rng` (one stream carried through every phase and round; docs/swarms.md, Randomness).
+/// number from `rng` (one stream carried through every phase and round; docs/swarms.md,
+/// Randomness).
 pub fn four_phase(
     readings: &[Vector3<f64>],
     start: &Coefficients,

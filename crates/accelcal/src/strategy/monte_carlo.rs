@@ -1,6 +1,6 @@
-//! Monte Carlo repetition (the paper's "MCS"; docs/swarms.md): the same identification run many times with
-//! independent random streams, on the same data (`seeds`) or on fresh noise (`noise`), in
-//! parallel with results that do not depend on the thread count.
+//! Monte Carlo repetition (the paper's "MCS"; docs/swarms.md): the same identification run many
+//! times with independent random streams, on the same data (`seeds`) or on fresh noise (`noise`),
+//! in parallel with results that do not depend on the thread count.
 
 use crate::coefficients::{COUNT, Coefficients};
 use std::collections::BTreeMap;
@@ -24,8 +24,8 @@ impl McsMode {
     }
 }
 
-/// Runs `job(run, rng)` for every run with the optimizer stream of that run (docs/swarms.md, Randomness:
-/// `seed_from_u64(seed)`, `set_stream(run)`), in parallel, results in run order.
+/// Runs `job(run, rng)` for every run with the optimizer stream of that run (docs/swarms.md,
+/// Randomness: `seed_from_u64(seed)`, `set_stream(run)`), in parallel, results in run order.
 pub fn repeat<T: Send>(
     runs: u64,
     seed: u64,
