@@ -1,4 +1,4 @@
-//! One σ evaluation allocates nothing (DESIGN.md: the hot path of every swarm evaluation).
+//! One σ evaluation allocates nothing (it is the hot path of every swarm evaluation).
 
 use accelcal::coefficients::TABLE2;
 use accelcal::residual::sigma;
