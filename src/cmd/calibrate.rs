@@ -22,7 +22,7 @@ pub enum Method {
     Oafsa,
     /// The four-phase scheme with SAFSA.
     Safsa,
-    /// One NAFSA over every gauge12/gauge9 coefficient in whitened coordinates (SPEC §6.2).
+    /// One NAFSA over every gauge12/gauge9 coefficient in whitened coordinates (docs/swarms.md).
     NafsaJoint,
 }
 
@@ -424,7 +424,7 @@ pub(crate) fn is_ms2(unit: &str) -> bool {
 }
 
 /// |N|·g/K̄ − g (m/s²) of raw readings "before calibration": the raw norm itself when the unit
-/// is m/s², else scaled by the mean of the data-derived scale factors (SPEC §5.4's start).
+/// is m/s², else scaled by the mean of the data-derived scale factors.
 pub(crate) fn raw_norm_errors(
     readings: &[nalgebra::Vector3<f64>],
     units: &Units,

@@ -1,4 +1,4 @@
-//! The detector and the log calibration on simulated raw logs with a known truth (SPEC §7):
+//! The detector and the log calibration on simulated raw logs with a known truth:
 //! interval edges within ±0.2 s of the simulated ones, coefficient errors at the CRLB, and the
 //! bad-input cases of issue 7.
 
@@ -89,7 +89,7 @@ fn detected_edges_are_within_a_fifth_of_a_second_with_a_gyroscope() {
 }
 
 /// CRLB of the gauge9 coefficients for the simulated rests: J at the truth with row j scaled
-/// by 1/(2σ_j), σ_j = σ_sample/√n_j the noise (g) of rest j's mean (SPEC §4).
+/// by 1/(2σ_j), σ_j = σ_sample/√n_j the noise (g) of rest j's mean (docs/model.md, Uncertainty).
 fn crlb(sim: &SimulatedLog, noise_g: f64, rate: f64) -> [Option<f64>; COUNT] {
     let c = truth();
     let readings: Vec<Vector3<f64>> = sim.orientations.iter().map(|a| forward(&c, a)).collect();

@@ -1,4 +1,4 @@
-//! The automatic threshold (SPEC §6.3): detect at every k, fit each interval set by LM weighted
+//! The automatic threshold: detect at every k, fit each interval set by LM weighted
 //! by the interval standard errors, and keep the k with the smallest normalized cost
 //! Σδ²/(m − p). imu_tk minimizes the plain Σδ², which a smaller set of intervals always wins;
 //! dividing by the degrees of freedom compares the fits on equal terms.

@@ -1,4 +1,4 @@
-//! Static intervals of a raw log (SPEC §6.3).
+//! Static intervals of a raw log (docs/logs.md).
 //!
 //! A sample is quiet when ς, the norm of the per-axis variances over a centred window
 //! (default 1 s), is below k·ς_ref. ς_ref is the rest noise of the quietest part of the log

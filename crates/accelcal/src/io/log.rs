@@ -1,4 +1,4 @@
-//! Raw logs (SPEC §6.3, §9): a time series of raw accelerometer readings, optionally with a
+//! Raw logs (docs/logs.md, docs/formats.md): a time series of raw accelerometer readings, optionally with a
 //! gyroscope, read from CSV or whitespace-separated text, with or without a header, after any
 //! lines of metadata.
 //!

@@ -1,4 +1,4 @@
-//! Positions files (SPEC §9): one row per static position with the mean raw output
+//! Positions files (docs/formats.md): one row per static position with the mean raw output
 //! `ax, ay, az` (or its aliases `acc_x`, `accel_x`, …), optionally its standard errors
 //! `sx, sy, sz` and the known orientation `ux, uy, uz` (g, a unit vector).
 
