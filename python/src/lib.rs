@@ -3,7 +3,7 @@
 //! the GIL around the work.
 
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
-use accelcal::detect::{DetectOptions, Interval, calibrate_log};
+use accelcal::detect::{DetectOptions, Interval, calibrate_log, calibrate_log_auto};
 use accelcal::gyro::{GyroCalibration, GyroOptions, calibrate_gyro_after};
 use accelcal::io::calibration_file::{
     gyro_to_json, parse_calibration, parse_gyroscope, read_calibration, read_gyroscope, to_json,
@@ -329,7 +329,15 @@ fn calibrate<'py>(
                 })
                 .collect(),
         };
-        let model = model.unwrap_or(Model::Gauge12);
+        let model = match (model, method) {
+            (Some(m), _) => m,
+            (None, "turntable") => Model::Linear12,
+            (None, _) => {
+                accelcal::solve::auto_positions_model(p.len(), "positions")
+                    .map_err(error)?
+                    .0
+            }
+        };
         py.detach(|| match method {
             "lm" => calibrate_lm(&p, model, &fixed, &units).map_err(|e| e.to_string()),
             "turntable" => calibrate_turntable(&p, model, &units).map_err(|e| e.to_string()),
@@ -349,15 +357,19 @@ fn calibrate<'py>(
         let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
         let t = t.map(|t| t.as_array().to_vec());
         let log = log_of(acc, gyro, t, rate)?;
-        let model = model.unwrap_or(Model::Gauge9);
         let gyro_opts = GyroOptions {
             unit: gyro_unit.to_string(),
             ..GyroOptions::default()
         };
         py.detach(|| {
-            let got = calibrate_log(&log, &DetectOptions::default(), model, &fixed, &units)?;
+            let opts = DetectOptions::default();
+            let got = match model {
+                Some(m) => calibrate_log(&log, &opts, m, &fixed, &units)?,
+                None => calibrate_log_auto(&log, &opts, &fixed, &units)?,
+            };
+            let fitted = got.outcome.calibration.model;
             let gyro = match log.gyro {
-                Some(_) => Some(calibrate_gyro_after(&log, &got, model, &gyro_opts)?.calibration),
+                Some(_) => Some(calibrate_gyro_after(&log, &got, fitted, &gyro_opts)?.calibration),
                 None => None,
             };
             Ok::<_, accelcal::Error>(PyCalibration {
@@ -417,10 +429,9 @@ fn detect<'py>(
     let log = log_of(acc, gyro, t.map(|t| t.as_array().to_vec()), rate)?;
     let got = py
         .detach(|| {
-            calibrate_log(
+            calibrate_log_auto(
                 &log,
                 &DetectOptions::default(),
-                Model::Gauge9,
                 &Coefficients([0.0; COUNT]),
                 &Units::default(),
             )

@@ -229,37 +229,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Fewest positions for gauge12, gauge9 and scale-bias by LM: p + 3, so that the residual
-/// variance has a few degrees of freedom.
-const GAUGE12_POSITIONS: usize = 15;
-const GAUGE9_POSITIONS: usize = 12;
-const SCALE_BIAS_POSITIONS: usize = 9;
-
 /// The model `m` positions can carry by LM, with a warning when it is not gauge12.
 fn auto_positions_model(m: usize, what: &str) -> anyhow::Result<Model> {
-    let (model, why) = if m >= GAUGE12_POSITIONS {
-        return Ok(Model::Gauge12);
-    } else if m >= GAUGE9_POSITIONS {
-        (Model::Gauge9, "the quadratic terms K2 held at zero")
-    } else if m >= SCALE_BIAS_POSITIONS {
-        (
-            Model::ScaleBias,
-            "scale factors and biases only, misalignments taken as zero",
-        )
-    } else {
-        return Err(accelcal::Error::Refused(format!(
-            "{m} {what} are too few for a gravity-norm fit: scale-bias needs \
-             {SCALE_BIAS_POSITIONS}, gauge9 {GAUGE9_POSITIONS}, gauge12 {GAUGE12_POSITIONS}. Add \
-             poses in other orientations, or give known orientations (ux, uy, uz) for \
-             --method turntable"
-        ))
-        .into());
-    };
-    warn(&format!(
-        "{m} {what}: fitting {model} ({why}); gauge12 needs {GAUGE12_POSITIONS}, so {} more \
-         poses",
-        GAUGE12_POSITIONS - m
-    ));
+    let (model, warning) = accelcal::solve::auto_positions_model(m, what)?;
+    if let Some(w) = warning {
+        warn(&w);
+    }
     Ok(model)
 }
 

@@ -4,7 +4,7 @@
 pub mod lm;
 pub mod turntable;
 
-use crate::coefficients::{A0, COUNT, Coefficients, K};
+use crate::coefficients::{A0, COUNT, Coefficients, K, Model};
 use crate::error::{Error, Result};
 use crate::model::Inverse;
 use nalgebra::Vector3;
@@ -84,4 +84,39 @@ pub fn check_finite(c: &Coefficients, what: &str) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// Fewest positions for gauge12, gauge9 and scale-bias by LM: p + 3, so that the residual
+/// variance has a few degrees of freedom.
+const GAUGE12_POSITIONS: usize = 15;
+const GAUGE9_POSITIONS: usize = 12;
+const SCALE_BIAS_POSITIONS: usize = 9;
+
+/// The model `m` positions (`what`: "positions", "poses", …) can carry by LM: gauge12 from
+/// 15, gauge9 from 12, scale-bias from 9, else a refusal; with the warning to print when it is
+/// not gauge12.
+pub fn auto_positions_model(m: usize, what: &str) -> Result<(Model, Option<String>)> {
+    let (model, why) = if m >= GAUGE12_POSITIONS {
+        return Ok((Model::Gauge12, None));
+    } else if m >= GAUGE9_POSITIONS {
+        (Model::Gauge9, "the quadratic terms K2 held at zero")
+    } else if m >= SCALE_BIAS_POSITIONS {
+        (
+            Model::ScaleBias,
+            "scale factors and biases only, misalignments taken as zero",
+        )
+    } else {
+        return Err(Error::Refused(format!(
+            "{m} {what} are too few for a gravity-norm fit: scale-bias needs \
+             {SCALE_BIAS_POSITIONS}, gauge9 {GAUGE9_POSITIONS}, gauge12 {GAUGE12_POSITIONS}. Add \
+             poses in other orientations, or give known orientations (ux, uy, uz) for \
+             --method turntable"
+        )));
+    };
+    let warning = format!(
+        "{m} {what}: fitting {model} ({why}); gauge12 needs {GAUGE12_POSITIONS}, so {} more \
+         poses",
+        GAUGE12_POSITIONS - m
+    );
+    Ok((model, Some(warning)))
 }
