@@ -255,3 +255,85 @@ fn the_readme_rust_example_calibrates_a_reading() -> Result<(), Box<dyn std::err
     }
     Ok(())
 }
+
+const GYRO_MAIN: &str = r#"#include <stdio.h>
+#include "accelcal.h"
+int main(void)
+{
+    double raw[3], w[3];
+    while (scanf("%lf %lf %lf", &raw[0], &raw[1], &raw[2]) == 3) {
+        accelcal_apply_gyro(raw, w);
+        printf("%.17g %.17g %.17g\n", w[0], w[1], w[2]);
+    }
+    return 0;
+}
+"#;
+
+/// A calibration with a gyroscope (the real MPU-9150 log) exports `accelcal_apply_gyro`, and
+/// its rates equal `accelcal apply`'s calibrated wx, wy, wz to 1e-12 relative.
+#[test]
+fn c_header_carries_the_gyroscope_twin() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/data/mpu9150/imu0.log");
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            log,
+            "--rate",
+            "100",
+            "--unit",
+            "m/s^2",
+            "--g",
+            "9.81",
+            "--out",
+            "cal.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = accelcal(
+        d,
+        &["export", "cal.json", "--to", "c", "--out", "accelcal.h"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = accelcal(
+        d,
+        &[
+            "apply",
+            "cal.json",
+            log,
+            "--rate",
+            "100",
+            "--out",
+            "applied.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(log).unwrap();
+    let gyro_raw: String = text
+        .lines()
+        .take(1000)
+        .map(|l| l.split_whitespace().skip(3).collect::<Vec<_>>().join(" ") + "\n")
+        .collect();
+    std::fs::write(d.join("main.c"), GYRO_MAIN).unwrap();
+    let out = compile_and_run(d, &gyro_raw);
+    let applied = std::fs::read_to_string(d.join("applied.csv")).unwrap();
+    let mut lines = applied.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (wx, wy, wz) = (col("wx"), col("wy"), col("wz"));
+    let mut rows = 0;
+    for (c_line, a_line) in out.lines().zip(lines) {
+        let c: Vec<f64> = c_line.split(' ').map(|v| v.parse().unwrap()).collect();
+        let a: Vec<f64> = a_line.split(',').map(|v| v.parse().unwrap()).collect();
+        let want = Vector3::new(a[wx], a[wy], a[wz]);
+        let got = Vector3::new(c[0], c[1], c[2]);
+        assert!(
+            (got - want).norm() <= 1e-12 * want.norm().max(1e-3),
+            "{got:?} vs {want:?}"
+        );
+        rows += 1;
+    }
+    assert_eq!(rows, 1000);
+}

@@ -72,7 +72,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         return usage("--json already prints the exported text on standard output: drop --out -");
     }
     let cal = read_calibration(&a.calibration)?;
-    let mut export = to_target(a.to.name(), &cal)?;
+    let mut export = match a.to {
+        // The header carries the gyroscope's twin when the file has a gyroscope.
+        Target::C => c_header(&a.calibration, &cal)?,
+        _ => to_target(a.to.name(), &cal)?,
+    };
     let gyro_out = a.gyro_out.as_deref();
     export.text += &super::gyro_fit::export(&a.calibration, &cal, a.to.name(), gyro_out, a.force)?;
     for w in &export.warnings {
@@ -89,4 +93,29 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     }
     Ok(())
+}
+
+/// The C header of the calibration file `path`, with `accelcal_apply_gyro` when it holds a
+/// gyroscope (ω = M·(raw − b) in rad/s).
+fn c_header(
+    path: &std::path::Path,
+    cal: &accelcal::Calibration,
+) -> anyhow::Result<accelcal::io::export::Export> {
+    use accelcal::io::export_c::{LinearTwin, to_c_header_with};
+    let twin = match accelcal::io::calibration_file::read_gyroscope(path)? {
+        None => None,
+        Some(g) => Some(LinearTwin {
+            name: "accelcal_apply_gyro".into(),
+            prefix: "ACCELCAL_GYRO".into(),
+            output: "angular rate in rad/s".into(),
+            matrix: g.model.inverse_matrix().ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: the gyroscope's calibration is singular",
+                    path.display()
+                )
+            })?,
+            bias: g.model.bias,
+        }),
+    };
+    Ok(to_c_header_with(cal, twin.as_ref())?)
 }
