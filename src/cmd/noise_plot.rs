@@ -3,7 +3,7 @@
 //! where they are read (N on the −½ line at τ = 1 s, K on the +½ line at τ = 3 s, B as the
 //! floor 0.664·B).
 
-use super::noise::Sensor;
+use accelcal::noise::report::Sensor;
 use plotters::prelude::*;
 
 const COLORS: [RGBColor; 3] = [

@@ -11,6 +11,7 @@
 pub mod allan;
 pub mod covariance;
 pub mod fit;
+pub mod report;
 pub mod simulate;
 
 pub use covariance::Basis;

@@ -1,0 +1,418 @@
+//! A static log's noise report: its sampling rate and stillness checked, the Allan deviation
+//! and fit of every axis of both sensors, what the user should be told, Kalibr's `imu.yaml`
+//! and the JSON of the results. The `noise` command and the Python package both use it.
+
+use super::{AxisAllan, Estimate, basis_for, characterize_axis};
+use crate::calibration::Calibration;
+use crate::detect::{DetectOptions, Detector};
+use crate::error::{Error, Result};
+use crate::io::log::{Log, median_step};
+use crate::model::Inverse;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use std::fmt::Write;
+
+/// Standard gravity (m/s²): what a datasheet's "g" means.
+pub const STANDARD_G: f64 = 9.80665;
+
+/// The results of one sensor (three axes).
+pub struct Sensor {
+    /// "accelerometer" or "gyroscope".
+    pub name: &'static str,
+    /// SI unit of the readings.
+    pub unit: &'static str,
+    /// The three axes.
+    pub axes: Vec<AxisAllan>,
+}
+
+/// m/s² per unit of an accelerometer log in SI-like units: 1 for m/s², standard gravity for
+/// g. None for any other unit (raw readings need a calibration).
+pub fn accel_unit_scale(unit: &str) -> Option<f64> {
+    match unit.trim() {
+        "m/s^2" | "m/s2" | "m/s²" => Some(1.0),
+        "g" => Some(STANDARD_G),
+        _ => None,
+    }
+}
+
+/// rad/s per unit of a gyroscope log: 1 for rad/s, π/180 for deg/s; None for raw units.
+pub fn gyro_unit_scale(unit: &str) -> Option<f64> {
+    crate::gyro::unit_scale(unit).map(|raw_per_rad_s| 1.0 / raw_per_rad_s)
+}
+
+/// A log's noise report.
+pub struct NoiseReport {
+    /// The log's file, as named by the user.
+    pub file: String,
+    /// Number of samples.
+    pub samples: usize,
+    /// Sampling rate (Hz).
+    pub rate: f64,
+    /// The accelerometer, then the gyroscope when the log has one.
+    pub sensors: Vec<Sensor>,
+    /// What the user should be told (fits that start late, a log too short for the walk, …).
+    pub warnings: Vec<String>,
+}
+
+/// The noise report of `log`: `rate` (Hz) when the log has no usable time column; the
+/// accelerometer in SI units by `accel_scale` (m/s² per unit) or through `cal` for raw
+/// readings; the gyroscope in rad/s by `gyro_scale`. A log that moves or has a time gap is
+/// refused, and so is an accelerometer whose mean is not about 1 g in the unit given.
+pub fn noise_report(
+    mut log: Log,
+    rate: Option<f64>,
+    accel_scale: Option<f64>,
+    cal: Option<&Calibration>,
+    gyro_scale: f64,
+) -> Result<NoiseReport> {
+    let rate = sampling_rate(&log, rate)?;
+    check_static(&log)?;
+    accel_to_si(&mut log, accel_scale, cal)?;
+    if let Some(g) = log.gyro.as_mut() {
+        g.iter_mut().for_each(|w| *w *= gyro_scale);
+    }
+    let log = &log;
+    let basis = basis_for(log.len()).map_err(|e| Error::Data(format!("{}: {e}", log.file)))?;
+    let mut sensors = vec![characterize(
+        "accelerometer",
+        "m/s^2",
+        &log.accel,
+        rate,
+        &basis,
+    )?];
+    let mut warnings = Vec::new();
+    if let Some(g) = &log.gyro {
+        sensors.push(characterize("gyroscope", "rad/s", g, rate, &basis)?);
+    } else {
+        warnings.push(
+            "the log has no gyroscope columns: only the accelerometer keys are written".into(),
+        );
+    }
+    for s in &sensors {
+        for (i, a) in s.axes.iter().enumerate() {
+            if !a.fit.consistent {
+                warnings.push(format!(
+                    "{} axis {}: the Allan curve does not follow white noise + bias \
+                     instability + random walk from any τ (χ² = {:.1}): its values are not to \
+                     be trusted — look at the plot",
+                    s.name, AXES[i], a.fit.misfit
+                ));
+            } else if a.fit.first > 0 {
+                warnings.push(format!(
+                    "{} axis {}: the fit starts at τ = {} s; the shorter τ lie off the model \
+                     (a low-pass filter in the sensor, or vibration)",
+                    s.name, AXES[i], a.tau[a.fit.first]
+                ));
+            }
+        }
+        let short: Vec<&str> = (0..3)
+            .filter(|&i| s.axes[i].fit.random_walk().value.is_none())
+            .map(|i| AXES[i])
+            .collect();
+        if !short.is_empty() {
+            warnings.push(format!(
+                "{} axis {}: the log ({:.0} s) is too short to show the random walk (the +½ \
+                 slope); the file gives its 2σ upper limit. Record longer: the walk shows \
+                 past the flat floor, and τ reaches only a tenth of the log",
+                s.name,
+                short.join(", "),
+                log.len() as f64 / rate
+            ));
+        }
+    }
+    Ok(NoiseReport {
+        file: log.file.clone(),
+        samples: log.len(),
+        rate,
+        sensors,
+        warnings,
+    })
+}
+
+/// Axis names.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The sampling rate (Hz) of an unbroken record: `given` (--rate) or from the time column,
+/// where a gap or a log without times is an error.
+fn sampling_rate(log: &Log, given: Option<f64>) -> Result<f64> {
+    let t = log.times()?;
+    if t.len() < 2 {
+        return Err(Error::File {
+            file: log.file.clone(),
+            message: "the log has fewer than two samples".into(),
+        });
+    }
+    let dt = median_step(t);
+    // The Allan variance needs evenly spaced samples: a lost stretch joins data that are not
+    // neighbours in time.
+    if let Some(j) = (1..t.len()).find(|&j| t[j] - t[j - 1] > 1.5 * dt) {
+        // Exit 1: the data cannot support the result (not a malformed file).
+        return Err(Error::Refused(format!(
+            "{}:{}: time gap of {:.4} s (median step {dt:.4} s): the Allan deviation needs an \
+             unbroken record; cut the log at the gap",
+            log.file,
+            log.lines.get(j),
+            t[j] - t[j - 1]
+        )));
+    }
+    Ok(given.unwrap_or(1.0 / dt))
+}
+
+/// Refuses a log that moves: the detector's static intervals (at its most lenient threshold)
+/// must cover the whole log.
+fn check_static(log: &Log) -> Result<()> {
+    let opts = DetectOptions::default();
+    let detector = Detector::new(log, &opts)?;
+    let k = opts.ks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (intervals, _) = detector.intervals(k);
+    let t = log.times()?;
+    let n = log.len();
+    // The gaps between static intervals (and at the ends) are motion.
+    let mut edges = vec![0usize];
+    for iv in &intervals {
+        edges.push(iv.start);
+        edges.push(iv.end);
+    }
+    edges.push(n);
+    let moving: Vec<(usize, usize)> = edges
+        .chunks(2)
+        .map(|c| (c[0], c[1]))
+        .filter(|(a, b)| b > a)
+        .collect();
+    let moving_samples: usize = moving.iter().map(|(a, b)| b - a).sum();
+    if let Some(&(a, b)) = moving.first() {
+        return Err(Error::Refused(format!(
+            "{}: the log moves ({} stretch{} of motion, {:.1} % of the samples; the first from \
+             line {} to line {}, t = {:.2}–{:.2} s): the noise needs a static log — cut out a \
+             still part",
+            log.file,
+            moving.len(),
+            if moving.len() == 1 { "" } else { "es" },
+            100.0 * moving_samples as f64 / n as f64,
+            log.lines.get(a),
+            log.lines.get(b - 1),
+            t[a],
+            t[b - 1]
+        )));
+    }
+    Ok(())
+}
+
+/// Converts the accelerometer readings to m/s²: by the unit's scale (`scale`: m/s² per
+/// unit), or through the calibration's inverse model for raw readings; a mean far from 1 g
+/// is the wrong unit.
+fn accel_to_si(log: &mut Log, scale: Option<f64>, cal: Option<&Calibration>) -> Result<()> {
+    match (scale, cal) {
+        (Some(s), _) => log.accel.iter_mut().for_each(|v| *v *= s),
+        (None, Some(cal)) => {
+            let inv = Inverse::new(&cal.coefficients)?;
+            let (file, lines) = (&log.file, &log.lines);
+            log.accel
+                .par_iter_mut()
+                .enumerate()
+                .try_for_each(|(j, n)| {
+                    *n = inv
+                        .apply(n)
+                        .map_err(|e| Error::Data(format!("{file}:{}: {e}", lines.get(j))))?
+                        * cal.g_local;
+                    Ok::<(), Error>(())
+                })?;
+        }
+        (None, None) => {
+            return Err(Error::Data(
+                "give the accelerometer's unit (m/s^2 or g) or a calibration for raw readings"
+                    .into(),
+            ));
+        }
+    }
+    // A static accelerometer reads 1 g: anything else is the wrong unit.
+    let mean = log.accel.iter().sum::<Vector3<f64>>() / log.len() as f64;
+    if !(0.7 * STANDARD_G..1.3 * STANDARD_G).contains(&mean.norm()) {
+        return Err(Error::Data(format!(
+            "{}: the mean |a| is {:.4} m/s² in the unit given, not about 9.8: the log is not a \
+             static accelerometer in that unit (give --unit g, or raw readings with --cal)",
+            log.file,
+            mean.norm()
+        )));
+    }
+    Ok(())
+}
+
+/// The Allan deviation and fit of the three axes of `samples`, on two threads' worth of
+/// memory at a time (one prefix-sum array per axis in flight).
+fn characterize(
+    name: &'static str,
+    unit: &'static str,
+    samples: &[Vector3<f64>],
+    rate: f64,
+    basis: &super::Basis,
+) -> Result<Sensor> {
+    let axes = (0..3)
+        .into_par_iter()
+        .map(|axis| characterize_axis(samples.iter().map(|v| v[axis]), rate, basis))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Sensor { name, unit, axes })
+}
+
+/// The value Kalibr gets for a sensor's parameter: the worst axis, an upper limit where the
+/// data do not resolve it. Returns (value, axis, is an upper limit).
+fn worst(sensor: &Sensor, get: impl Fn(&AxisAllan) -> Estimate) -> (f64, usize, bool) {
+    (0..3)
+        .map(|i| {
+            let e = get(&sensor.axes[i]);
+            match e.value {
+                Some(v) => (v, i, false),
+                None => (e.upper, i, true),
+            }
+        })
+        .fold((f64::NEG_INFINITY, 0, false), |best, x| {
+            if x.0 > best.0 { x } else { best }
+        })
+}
+
+/// Kalibr's imu.yaml of the report, with comments saying what each value is.
+pub fn kalibr_yaml(report: &NoiseReport) -> String {
+    let (rate, sensors) = (report.rate, &report.sensors);
+    let mut y = String::new();
+    let _ = writeln!(
+        y,
+        "# IMU noise for Kalibr (imu.yaml), measured by `accelcal noise` from {}\n\
+         # ({} samples at {rate:.3} Hz, {:.1} s) by the overlapping Allan deviation.\n\
+         # Kalibr's convention: continuous-time noise densities in SI units. Kalibr takes one\n\
+         # value for the three axes of a sensor: each value is that of the worst (largest)\n\
+         # axis; `accelcal noise --json` has every axis with its 1σ. See docs/noise.md.\n\
+         # Kalibr also needs `rostopic:` (your IMU's topic), which a log does not record.",
+        report.file,
+        report.samples,
+        report.samples as f64 / rate
+    );
+    let units = |s: &Sensor| {
+        if s.name == "accelerometer" {
+            ("m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)", "m/s^2")
+        } else {
+            ("rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)", "rad/s")
+        }
+    };
+    for s in sensors {
+        let (density_unit, walk_unit, unit) = units(s);
+        let (n, n_axis, _) = worst(s, |a| a.fit.noise_density());
+        let (k, k_axis, k_bound) = worst(s, |a| a.fit.random_walk());
+        let (b, b_axis, b_bound) = worst(s, |a| a.fit.bias_instability());
+        let _ = writeln!(
+            y,
+            "{}_noise_density: {n:.6e}  # white noise N, {density_unit}, axis {}",
+            s.name, AXES[n_axis]
+        );
+        let _ = writeln!(
+            y,
+            "{}_random_walk: {k:.6e}  # bias random walk K, {walk_unit}, axis {}{}",
+            s.name,
+            AXES[k_axis],
+            if k_bound {
+                " — a 2σ upper limit: the log is too short to show the random walk"
+            } else {
+                ""
+            }
+        );
+        let _ = writeln!(
+            y,
+            "# {} bias instability B: {b:.3e} {unit}, axis {}{} (not a Kalibr key)",
+            s.name,
+            AXES[b_axis],
+            if b_bound { ", 2σ upper limit" } else { "" }
+        );
+    }
+    let _ = writeln!(y, "update_rate: {rate:.3}  # Hz");
+    let _ = writeln!(
+        y,
+        "# sensor_msgs/Imu covariances (row-major 3×3, per sample): N² × update_rate per axis."
+    );
+    for s in sensors {
+        let key = if s.name == "accelerometer" {
+            "linear_acceleration_covariance"
+        } else {
+            "angular_velocity_covariance"
+        };
+        let d: Vec<f64> = s
+            .axes
+            .iter()
+            .map(|a| {
+                let n = a.fit.noise_density();
+                n.value.unwrap_or(n.upper).powi(2) * rate
+            })
+            .collect();
+        let _ = writeln!(
+            y,
+            "{key}: [{:.6e}, 0, 0, 0, {:.6e}, 0, 0, 0, {:.6e}]",
+            d[0], d[1], d[2]
+        );
+    }
+    y
+}
+
+/// The JSON of the report: file, samples, rate, duration and per sensor the per-axis
+/// parameters with their 1σ and 2σ upper limits, and the Allan curves.
+pub fn to_json(report: &NoiseReport) -> Value {
+    let (rate, sensors) = (report.rate, &report.sensors);
+    let mut out = serde_json::Map::new();
+    out.insert("file".into(), json!(report.file));
+    out.insert("samples".into(), json!(report.samples));
+    out.insert("rate_hz".into(), json!(rate));
+    out.insert("duration_s".into(), json!(report.samples as f64 / rate));
+    for s in sensors {
+        let field = |get: &dyn Fn(&AxisAllan) -> Estimate| {
+            let e: Vec<Estimate> = s.axes.iter().map(get).collect();
+            (
+                json!(e.iter().map(|e| e.value).collect::<Vec<_>>()),
+                json!(e.iter().map(|e| e.std).collect::<Vec<_>>()),
+                json!(e.iter().map(|e| e.upper).collect::<Vec<_>>()),
+            )
+        };
+        let (n, n_std, n_up) = field(&|a| a.fit.noise_density());
+        let (k, k_std, k_up) = field(&|a| a.fit.random_walk());
+        let (b, b_std, b_up) = field(&|a| a.fit.bias_instability());
+        let allan: Vec<Value> = s
+            .axes
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let band: Vec<(f64, f64)> = (0..a.tau.len()).map(|j| a.interval(j)).collect();
+                json!({
+                    "axis": AXES[i],
+                    "tau_s": a.tau,
+                    "adev": a.adev,
+                    "adev_lower_1sigma": band.iter().map(|b| b.0).collect::<Vec<_>>(),
+                    "adev_upper_1sigma": band.iter().map(|b| b.1).collect::<Vec<_>>(),
+                    "edf": a.fit.edf,
+                    "model_adev": a.fit.model.iter().map(|v| v.sqrt()).collect::<Vec<_>>(),
+                    "fit_from_tau_s": a.tau[a.fit.first],
+                    "misfit_chi2": a.fit.misfit,
+                    "model_consistent": a.fit.consistent,
+                    "theta": a.fit.theta,
+                })
+            })
+            .collect();
+        let units = if s.name == "accelerometer" {
+            json!({"noise_density": "m/s^2/sqrt(Hz)", "random_walk": "m/s^3/sqrt(Hz)",
+                   "bias_instability": "m/s^2", "adev": "m/s^2"})
+        } else {
+            json!({"noise_density": "rad/s/sqrt(Hz)", "random_walk": "rad/s^2/sqrt(Hz)",
+                   "bias_instability": "rad/s", "adev": "rad/s"})
+        };
+        out.insert(
+            s.name.into(),
+            json!({
+                "units": units,
+                "noise_density": n,
+                "random_walk": k,
+                "bias_instability": b,
+                "std": {"noise_density": n_std, "random_walk": k_std, "bias_instability": b_std},
+                "upper_2sigma": {"noise_density": n_up, "random_walk": k_up,
+                                 "bias_instability": b_up},
+                "allan": allan,
+            }),
+        );
+    }
+    Value::Object(out)
+}
