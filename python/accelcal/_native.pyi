@@ -82,3 +82,19 @@ def detect(
 ) -> Dict[str, np.ndarray]:
     """The static intervals a calibration of this log uses: start, end (sample indices, end
     exclusive), t_start, t_end (s), mean (m, 3) raw reading and se (m, 3) its standard error."""
+
+def noise(
+    acc: ArrayLike,
+    gyro: Optional[ArrayLike] = None,
+    t: Optional[ArrayLike] = None,
+    rate: Optional[float] = None,
+    *,
+    unit: str = "m/s^2",
+    gyro_unit: str = "rad/s",
+    calibration: Optional[Calibration] = None,
+) -> Dict[str, Any]:
+    """The noise of a static log (acc in unit, or raw with calibration; gyro in gyro_unit):
+    per sensor ("accelerometer", "gyroscope") the per-axis noise_density (m/s^2/sqrt(Hz),
+    rad/s/sqrt(Hz)), random_walk, bias_instability with their std, and the Allan curves
+    (tau_s, adev, 1-sigma band); plus "kalibr_yaml" (Kalibr's imu.yaml text) and "warnings".
+    A log that moves is refused with accelcal.Error."""

@@ -440,6 +440,51 @@ fn detect<'py>(
     intervals_dict(py, &got.intervals)
 }
 
+/// The noise of a static log: overlapping Allan deviation of every axis and the white noise
+/// density N, bias instability B and random walk K per axis with their 1σ, as a dict (the
+/// JSON of `accelcal noise --json`) plus "kalibr_yaml" and "warnings".
+#[pyfunction]
+#[pyo3(signature = (acc, gyro=None, t=None, rate=None, *, unit="m/s^2", gyro_unit="rad/s", calibration=None))]
+#[allow(clippy::too_many_arguments)]
+fn noise<'py>(
+    py: Python<'py>,
+    acc: PyArrayLike2<'py, f64, AllowTypeChange>,
+    gyro: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+    t: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    rate: Option<f64>,
+    unit: &str,
+    gyro_unit: &str,
+    calibration: Option<&PyCalibration>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use accelcal::noise::report::{
+        accel_unit_scale, gyro_unit_scale, kalibr_yaml, noise_report, to_json,
+    };
+    let acc = vectors("acc", &acc)?;
+    let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
+    let log = log_of(acc, gyro, t.map(|t| t.as_array().to_vec()), rate)?;
+    let cal = calibration.map(|c| &c.inner);
+    let accel_scale = match cal {
+        Some(_) => None,
+        None => Some(accel_unit_scale(unit).ok_or_else(|| {
+            error(format!(
+                "unit must be m/s^2 or g, not '{unit}' (raw readings: pass calibration=…)"
+            ))
+        })?),
+    };
+    let gyro_scale = gyro_unit_scale(gyro_unit).ok_or_else(|| {
+        error(format!(
+            "gyro_unit must be rad/s or deg/s, not '{gyro_unit}'"
+        ))
+    })?;
+    let report = py
+        .detach(|| noise_report(log, rate, accel_scale, cal, gyro_scale))
+        .map_err(error)?;
+    let mut v = to_json(&report);
+    v["kalibr_yaml"] = serde_json::Value::from(kalibr_yaml(&report));
+    v["warnings"] = serde_json::Value::from(report.warnings.clone());
+    to_python(py, &v)
+}
+
 /// accelcal: IMU calibration without a turntable.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -448,5 +493,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(detect, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(noise, m)?)?;
     Ok(())
 }

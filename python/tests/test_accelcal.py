@@ -234,3 +234,27 @@ def test_every_export_target():
         assert cal.export(target).strip()
     with pytest.raises(accelcal.Error, match="unknown export target"):
         cal.export("matlab")
+
+
+def test_noise_equals_the_command_and_finds_the_white_noise(tmp_path):
+    # A static sensor: gravity on z, white noise of known density, 5 minutes at 100 Hz.
+    rng = np.random.default_rng(4)
+    n, rate = 30_000, 100.0
+    acc_density, gyro_density = 2e-3, 1e-4          # m/s^2/sqrt(Hz), rad/s/sqrt(Hz)
+    acc = np.array([0.1, -0.2, 9.79]) + rng.normal(0, acc_density * rate ** 0.5, (n, 3))
+    gyro = np.array([1e-3, -2e-3, 5e-4]) + rng.normal(0, gyro_density * rate ** 0.5, (n, 3))
+    path = tmp_path / "still.txt"
+    np.savetxt(path, np.hstack([acc, gyro]), fmt="%.17g")
+    out = subprocess.run([accelcal_bin(), "noise", str(path), "--rate", "100", "--unit", "m/s^2",
+                          "--gyro-unit", "rad/s", "--out", str(tmp_path / "imu.yaml"), "--json"],
+                         check=True, capture_output=True, text=True)
+    theirs = json.loads(out.stdout)
+    ours = accelcal.noise(acc, gyro, rate=rate)
+    for sensor in ["accelerometer", "gyroscope"]:
+        assert ours[sensor] == theirs[sensor]
+    assert ours["kalibr_yaml"].split("\n", 2)[2] == (tmp_path / "imu.yaml").read_text().split("\n", 2)[2]
+    for sensor, truth in [("accelerometer", acc_density), ("gyroscope", gyro_density)]:
+        for value, std in zip(ours[sensor]["noise_density"], ours[sensor]["std"]["noise_density"]):
+            assert abs(value - truth) < 3 * std, (sensor, value, truth, std)
+    with pytest.raises(accelcal.Error, match="moves"):
+        accelcal.noise(simulated_log(seed=2), rate=RATE, unit="g")
