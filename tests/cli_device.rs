@@ -275,22 +275,8 @@ int main(void)
 fn c_header_carries_the_gyroscope_twin() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/data/mpu9150/imu0.log");
-    let o = accelcal(
-        d,
-        &[
-            "calibrate",
-            log,
-            "--rate",
-            "100",
-            "--unit",
-            "m/s^2",
-            "--g",
-            "9.81",
-            "--out",
-            "cal.json",
-        ],
-    );
+    let log = common::IMU0;
+    let o = common::calibrate_imu0(d, &["--out", "cal.json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let o = accelcal(
         d,

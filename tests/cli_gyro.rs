@@ -7,22 +7,12 @@ mod common;
 use common::{accelcal, json, stderr};
 use std::fmt::Write;
 
-const LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/mpu9150/imu0.log");
+use common::IMU0 as LOG;
 
 fn calibrate(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "calibrate",
-        LOG,
-        "--rate",
-        "100",
-        "--unit",
-        "m/s^2",
-        "--g",
-        "9.81",
-        "--json",
-    ];
+    let mut args = vec!["--json"];
     args.extend_from_slice(extra);
-    accelcal(dir, &args)
+    common::calibrate_imu0(dir, &args)
 }
 
 #[test]

@@ -27,3 +27,22 @@ pub fn stdout(o: &Output) -> String {
 pub fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).expect("JSON on stdout")
 }
+
+/// The MPU-9150 recording imu0 (m/s², rad/s, 100 Hz), as shipped in data/.
+pub const IMU0: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/mpu9150/imu0.log");
+
+/// `accelcal calibrate` of imu0 with its units and the published g, plus `extra`.
+pub fn calibrate_imu0(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "calibrate",
+        IMU0,
+        "--rate",
+        "100",
+        "--unit",
+        "m/s^2",
+        "--g",
+        "9.81",
+    ];
+    args.extend_from_slice(extra);
+    accelcal(dir, &args)
+}
