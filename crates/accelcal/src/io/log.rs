@@ -302,6 +302,38 @@ impl Rows for LogRows<'_> {
         Ok(true)
     }
 
+    fn takes_numbers(&self) -> bool {
+        self.roles.is_some()
+    }
+
+    fn reserve(&mut self, rows: usize) {
+        let Some(roles) = &self.roles else {
+            return;
+        };
+        if roles.t.is_some() {
+            self.t.reserve(rows);
+        }
+        self.accel.reserve(rows);
+        if roles.gyro.is_some() {
+            self.gyro.reserve(rows);
+        }
+    }
+
+    fn numbers(&mut self, line: usize, values: &[f64]) {
+        let Some(roles) = &self.roles else {
+            return;
+        };
+        let v3 = |c: [usize; 3]| Vector3::new(values[c[0]], values[c[1]], values[c[2]]);
+        if let Some(c) = roles.t {
+            self.t.push(values[c]);
+        }
+        self.accel.push(v3(roles.accel));
+        if let Some(g) = roles.gyro {
+            self.gyro.push(v3(g));
+        }
+        self.lines.push(line);
+    }
+
     fn row(&mut self, file: &str, line: usize, cells: &[&str]) -> Result<()> {
         let Some(roles) = &self.roles else {
             return Ok(());

@@ -1,12 +1,13 @@
 //! Tables of numbers read from CSV or from whitespace-separated text, with or without a header,
 //! after any lines of metadata. One streaming scanner serves both layouts, so a CSV is read as
-//! fast as text and no file is held in memory whole; numbers are parsed by `fast-float2`
+//! fast as text and no file is held in memory whole; rows of numbers are parsed straight from
+//! the bytes (the text path only serves headers, labels and errors) by `fast-float2`
 //! (correctly rounded, so bit-identical to the standard parser, and several times faster).
 //! Every error names the file, the line and the column.
 
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::path::Path;
 
 /// How a table file is laid out.
@@ -209,6 +210,13 @@ pub(crate) trait Rows {
     fn header(&mut self, file: &str, columns: Vec<String>, has_header: bool) -> Result<bool>;
     /// One data row found on `line`.
     fn row(&mut self, file: &str, line: usize, cells: &[&str]) -> Result<()>;
+    /// True while the receiver takes rows of numbers without their text ([`Rows::numbers`]).
+    fn takes_numbers(&self) -> bool;
+    /// One data row of finite numbers found on `line` (only while [`Rows::takes_numbers`]).
+    fn numbers(&mut self, line: usize, values: &[f64]);
+    /// Room for about `rows` more rows (estimated from the file's size), so that a long log
+    /// is not copied as its columns grow.
+    fn reserve(&mut self, rows: usize);
 }
 
 /// What the scanner skipped before the table.
@@ -274,6 +282,15 @@ fn numeric(cells: &[&str]) -> bool {
     !cells.is_empty() && cells.iter().all(|c| parse_number(c).is_some())
 }
 
+/// Bytes of the file read and parsed at a time.
+const BLOCK: usize = 1 << 18;
+/// Buffers reused from line to line.
+#[derive(Default)]
+struct Scratch {
+    values: Vec<f64>,
+    cells: Vec<&'static str>,
+}
+
 /// The shape of the table once its start is found.
 struct Shape {
     delimiter: Delimiter,
@@ -282,6 +299,86 @@ struct Shape {
 }
 
 impl Shape {
+    /// The line at the start of `bytes` as a row of finite numbers, parsed straight from the
+    /// bytes, and where the next line starts; None for anything else (a blank line, a comment,
+    /// a quote, an empty or non-finite cell, the wrong width, text that is not UTF-8), which
+    /// the text path then reads or names in its error.
+    fn numbers_at(&self, bytes: &[u8], out: &mut Vec<f64>) -> Option<usize> {
+        out.clear();
+        let space = |b: u8| matches!(b, b' ' | b'\t' | b'\r');
+        let end_of_line =
+            |i: usize| (i == bytes.len() || bytes[i] == b'\n').then(|| (i + 1).min(bytes.len()));
+        let skip_space = |mut i: usize| {
+            while i < bytes.len() && space(bytes[i]) {
+                i += 1;
+            }
+            i
+        };
+        let mut i = skip_space(0);
+        loop {
+            let (value, len) = fast_float2::parse_partial::<f64, _>(&bytes[i..]).ok()?;
+            if !value.is_finite() || out.len() == self.width {
+                return None;
+            }
+            out.push(value);
+            i = skip_space(i + len);
+            if let Some(next) = end_of_line(i) {
+                return (out.len() == self.width).then_some(next);
+            }
+            match self.delimiter {
+                // Cells are separated by the spaces just skipped.
+                Delimiter::Whitespace if space(bytes[i - 1]) => {}
+                Delimiter::Comma if bytes[i] == b',' => i = skip_space(i + 1),
+                _ => return None,
+            }
+        }
+    }
+
+    /// Reads the line at the start of `bytes` (line `line` of the file) into `rows` and
+    /// returns where the next line starts.
+    fn line(
+        &self,
+        file: &str,
+        rows: &mut dyn Rows,
+        line: usize,
+        bytes: &[u8],
+        scratch: &mut Scratch,
+    ) -> Result<usize> {
+        if rows.takes_numbers()
+            && let Some(next) = self.numbers_at(bytes, &mut scratch.values)
+        {
+            rows.numbers(line, &scratch.values);
+            return Ok(next);
+        }
+        let next = bytes
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |k| k + 1);
+        // ASCII trimming: a Unicode space around a number is not a number anyway.
+        let text = decode(file, line, &bytes[..next])?.trim_ascii();
+        if !text.is_empty() && !text.starts_with('#') {
+            self.emit(file, rows, line, text, &mut scratch.cells)?;
+        }
+        Ok(next)
+    }
+
+    /// Reads the whole lines `block` (the first is line `*line_no` + 1) into `rows`.
+    fn block(
+        &self,
+        file: &str,
+        rows: &mut dyn Rows,
+        block: &[u8],
+        line_no: &mut usize,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        let mut at = 0;
+        while at < block.len() {
+            *line_no += 1;
+            at += self.line(file, rows, *line_no, &block[at..], scratch)?;
+        }
+        Ok(())
+    }
+
     /// Splits the data line `text` and hands it to `rows`; a row of the wrong width is an error.
     fn emit(
         &self,
@@ -323,7 +420,7 @@ impl Shape {
 /// Reads the table in `input` (the content of `file`) into `rows`.
 pub(crate) fn scan(
     file: &str,
-    mut input: impl BufRead,
+    (mut input, size): (impl BufRead, Option<u64>),
     opts: &ReadOptions,
     rows: &mut dyn Rows,
 ) -> Result<Preamble> {
@@ -339,6 +436,7 @@ pub(crate) fn scan(
         error,
     };
     let mut buf = Vec::new();
+    let mut consumed = 0u64;
     let mut line_no = 0usize;
     let mut preamble = Preamble::default();
     let skip = |preamble: &mut Preamble, line: usize, text: &str| {
@@ -366,6 +464,7 @@ pub(crate) fn scan(
             }
         }
         line_no += 1;
+        consumed += buf.len() as u64;
         let text = decode(file, line_no, &buf)?.trim();
         if opts.skip_rows.is_some_and(|n| line_no <= n) {
             if !text.is_empty() {
@@ -457,26 +556,38 @@ pub(crate) fn scan(
     )? {
         return Ok(preamble);
     }
-    let mut spare: Vec<&'static str> = Vec::with_capacity(shape.width);
+    if let Some(size) = size {
+        let row = second.as_ref().map_or(&start, |(_, text)| text);
+        rows.reserve((size.saturating_sub(consumed) / (row.len() as u64 + 1)) as usize + 2);
+    }
+    let mut scratch = Scratch::default();
     if !shape.has_header {
-        shape.emit(file, rows, start_line, &start, &mut spare)?;
+        shape.emit(file, rows, start_line, &start, &mut scratch.cells)?;
     }
     if let Some((l, text)) = &second {
-        shape.emit(file, rows, *l, text, &mut spare)?;
+        shape.emit(file, rows, *l, text, &mut scratch.cells)?;
     }
-    // The body: the hot loop, with its buffers reused.
+    // The body, a block of whole lines at a time; `block` starts with the unfinished line
+    // left over from the one before.
+    let mut block = Vec::with_capacity(BLOCK);
     loop {
-        buf.clear();
-        if input.read_until(b'\n', &mut buf).map_err(io)? == 0 {
+        // A line longer than a block doubles the read, so that it costs linear time.
+        let wanted = BLOCK.max(block.len()) as u64;
+        let eof = (&mut input)
+            .take(wanted)
+            .read_to_end(&mut block)
+            .map_err(io)?
+            == 0;
+        if block.is_empty() {
             break;
         }
-        line_no += 1;
-        // ASCII trimming: the hot loop; a Unicode space around a number is not a number anyway.
-        let text = decode(file, line_no, &buf)?.trim_ascii();
-        if text.is_empty() || text.starts_with('#') {
-            continue;
-        }
-        shape.emit(file, rows, line_no, text, &mut spare)?;
+        let end = match block.iter().rposition(|&b| b == b'\n') {
+            _ if eof => block.len(),
+            Some(k) => k + 1,
+            None => continue,
+        };
+        shape.block(file, rows, &block[..end], &mut line_no, &mut scratch)?;
+        block.drain(..end);
     }
     Ok(preamble)
 }
@@ -513,6 +624,24 @@ impl Rows for Table {
         self.columns = columns;
         self.has_header = has_header;
         Ok(!self.head_only)
+    }
+
+    fn takes_numbers(&self) -> bool {
+        // A label column keeps the text of every cell.
+        self.cells.iter().all(|c| c.text.is_none())
+    }
+
+    fn reserve(&mut self, rows: usize) {
+        for col in &mut self.cells {
+            col.values.reserve(rows);
+        }
+    }
+
+    fn numbers(&mut self, line: usize, values: &[f64]) {
+        self.lines.push(line);
+        for (col, &v) in self.cells.iter_mut().zip(values) {
+            col.values.push(v);
+        }
     }
 
     fn row(&mut self, _file: &str, line: usize, cells: &[&str]) -> Result<()> {
@@ -586,7 +715,8 @@ impl Table {
             format: Some(format),
             skip_rows: None,
         };
-        table.preamble = scan(file, text.as_bytes(), &opts, &mut table)?;
+        let input = (text.as_bytes(), Some(text.len() as u64));
+        table.preamble = scan(file, input, &opts, &mut table)?;
         Ok(table)
     }
 
@@ -776,12 +906,14 @@ pub fn find_in(file: &str, columns: &[String], aliases: &[&str]) -> Result<Optio
 }
 
 /// Opens `path` for buffered reading.
-pub(crate) fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
+pub(crate) fn open(path: &Path) -> Result<(std::io::BufReader<std::fs::File>, Option<u64>)> {
     let f = std::fs::File::open(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
         error,
     })?;
-    Ok(std::io::BufReader::with_capacity(1 << 16, f))
+    // The size of a regular file (not of a pipe or a device) sizes the columns.
+    let size = f.metadata().ok().filter(|m| m.is_file()).map(|m| m.len());
+    Ok((std::io::BufReader::with_capacity(1 << 16, f), size))
 }
 
 #[cfg(test)]
@@ -870,5 +1002,120 @@ mod tests {
     fn empty_files_are_an_error() {
         assert!(Table::parse("e.csv", "", Format::Auto).is_err());
         assert!(Table::parse("e.csv", "\n  \n", Format::Auto).is_err());
+    }
+
+    /// The rows of `text` as an independent reader sees them: (line, numbers) of every line
+    /// that is not blank or a comment, split on whitespace or commas, by the standard parser.
+    fn reference_rows(text: &str, comma: bool) -> Vec<(usize, Vec<f64>)> {
+        text.lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+            .map(|(n, l)| {
+                let cells: Vec<&str> = if comma {
+                    l.split(',').map(str::trim).collect()
+                } else {
+                    l.split_whitespace().collect()
+                };
+                (n, cells.iter().map(|c| c.parse::<f64>().unwrap()).collect())
+            })
+            .collect()
+    }
+
+    fn rows_of(t: &Table) -> Vec<(usize, Vec<f64>)> {
+        (0..t.len())
+            .map(|r| {
+                let values = (0..t.columns.len())
+                    .map(|c| t.numeric_at(c).unwrap()[r])
+                    .collect();
+                (t.line(r), values)
+            })
+            .collect()
+    }
+
+    /// A log of several blocks, with what real logs hold between their rows: CRLF endings,
+    /// tabs, blank and comment lines, signs, exponents, a line longer than a block.
+    fn awkward_log(comma: bool) -> String {
+        let sep = if comma { " , " } else { "\t " };
+        let mut text = String::new();
+        for i in 0..40_000u32 {
+            let x = f64::from(i) * 0.37 - 5000.0;
+            let row = [
+                format!("{:.3}", f64::from(i) * 0.01),
+                format!("{x:+.6}"),
+                format!("{:.7e}", x * 3378.0),
+                format!("{}", i % 7),
+            ];
+            text += &row.join(sep);
+            text += match i % 5 {
+                0 => "\r\n",
+                1 => "  \n",
+                _ => "\n",
+            };
+            if i % 9_999 == 17 {
+                text += "\n# a comment between rows\n\n";
+            }
+            if i == 25_000 {
+                text += &format!("# {}\n", "x".repeat(3 * BLOCK));
+            }
+        }
+        text
+    }
+
+    #[test]
+    fn rows_read_straight_from_the_bytes_match_an_independent_reader() {
+        for comma in [false, true] {
+            let text = awkward_log(comma);
+            assert!(text.len() > 4 * BLOCK);
+            let format = if comma { Format::Csv } else { Format::Text };
+            let header = if comma { "t,a,b,c" } else { "t a b c" };
+            let t = Table::parse("log", &format!("{header}\n{text}"), format).unwrap();
+            let mut want = reference_rows(&text, comma);
+            for (line, _) in &mut want {
+                *line += 1; // the header
+            }
+            let got = rows_of(&t);
+            assert_eq!(got.len(), 40_000);
+            for (g, w) in got.iter().zip(&want) {
+                assert_eq!(g.0, w.0);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&g.1), bits(&w.1), "line {}", w.0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_cell_blocks_into_a_log_is_named_by_its_line() {
+        let mut text = awkward_log(false);
+        let at = text.match_indices('\n').nth(30_000).unwrap().0 + 1;
+        text.insert_str(at, "1 2 3x 4\n");
+        let line = text[..at].matches('\n').count() + 1;
+        let t = Table::parse("log.txt", &text, Format::Text).unwrap();
+        let e = t.numeric_at(2).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("log.txt:{line}: column '3': '3x' is not a number")
+        );
+        // A row of the wrong width, and a NaN, far into the file.
+        let wide = text.replacen("1 2 3x 4\n", "1 2 3 4 5\n", 1);
+        let e = Table::parse("log.txt", &wide, Format::Text)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with(&format!("log.txt:{line}: ")), "{e}");
+        assert!(e.contains("5 cells, but the first row has 4"), "{e}");
+        let nan = text.replacen("1 2 3x 4\n", "1 2 NaN 4\n", 1);
+        let t = Table::parse("log.txt", &nan, Format::Text).unwrap();
+        let e = t.numeric_at(2).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("log.txt:{line}: column '3': 'NaN' is not a finite number")
+        );
+    }
+
+    #[test]
+    fn a_label_column_keeps_its_text_after_rows_of_numbers() {
+        let t = Table::parse("s.csv", "x,part\n1,2\n3,4\n5,top\n7,8\n", Format::Csv).unwrap();
+        assert_eq!(t.numeric("x").unwrap(), vec![1.0, 3.0, 5.0, 7.0]);
+        assert_eq!(t.text("part").unwrap(), vec!["2", "4", "top", "8"]);
     }
 }
