@@ -32,6 +32,8 @@ use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
 use crate::positions::{Position, Positions};
 use nalgebra::Vector3;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use stillness::{RestNoise, StillnessOptions, check_static_at, rest_noise};
 
 /// The smallest ς reference, relative to (1 g)²: sixteen f32 epsilons, the rounding of the
@@ -197,10 +199,65 @@ fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec
     let w = (2 * half + 1) as f64;
     let mut sigma = vec![f32::INFINITY; samples.len()];
     sliding(samples, half, gaps, |i, s1, s2| {
-        let var = (s2 - s1.component_mul(&s1) / w) / (w - 1.0);
-        sigma[i] = var.map(|v| v.max(0.0)).norm() as f32;
+        sigma[i] = window_sigma(s1, s2, w)
     });
     sigma
+}
+
+/// ς of a window of `w` samples from its sums (offset) and sums of squares.
+fn window_sigma(s1: Vector3<f64>, s2: Vector3<f64>, w: f64) -> f32 {
+    let var = (s2 - s1.component_mul(&s1) / w) / (w - 1.0);
+    var.map(|v| v.max(0.0)).norm() as f32
+}
+
+/// The gyroscope's activity, one byte a sample: its ς is not kept, only how many of the
+/// thresholds k·ς_ref (k of the detector's ascending list) it reaches, which is all the
+/// detector asks of it and a quarter of the memory of an f32 ς.
+#[derive(Clone, Debug)]
+struct GyroActivity {
+    /// Per sample, the number of thresholds its ς is at or above (the list's length where
+    /// there is no window).
+    level: Vec<u8>,
+    /// The threshold factors, ascending.
+    ks: Vec<f64>,
+    /// ς_ref.
+    reference: f64,
+}
+
+impl GyroActivity {
+    fn new(
+        gyro: &[Vector3<f64>],
+        half: usize,
+        gaps: &[usize],
+        ks: &[f64],
+        reference: f64,
+    ) -> Result<GyroActivity> {
+        let mut ks = ks.to_vec();
+        ks.sort_by(f64::total_cmp);
+        let none = u8::try_from(ks.len()).map_err(|_| {
+            Error::Data("the detector takes at most 255 threshold factors k".into())
+        })?;
+        let w = (2 * half + 1) as f64;
+        let mut level = vec![none; gyro.len()];
+        sliding(gyro, half, gaps, |i, s1, s2| {
+            let sigma = f64::from(window_sigma(s1, s2, w));
+            level[i] = ks.iter().take_while(|&&k| sigma >= k * reference).count() as u8;
+        });
+        Ok(GyroActivity {
+            level,
+            ks,
+            reference,
+        })
+    }
+
+    /// Whether sample `i` is quiet at threshold factor `k`: its ς below k·ς_ref, exactly so
+    /// for the k of the list; another k counts as the largest of the list below it.
+    fn quiet(&self, i: usize, k: f64) -> bool {
+        self.ks
+            .iter()
+            .rposition(|&x| x <= k)
+            .is_some_and(|j| usize::from(self.level[i]) <= j)
+    }
 }
 
 /// The q-quantile (0..1) of the finite values of `values`, None when there are none.
@@ -222,13 +279,23 @@ pub struct Detector<'a> {
     half: usize,
     min_samples: usize,
     accel: Activity,
-    gyro: Option<Activity>,
+    gyro: Option<GyroActivity>,
     /// Per axis, the log's (min, max) when a static stretch sits on it (a stuck axis).
     extremes: [(f64, f64); 3],
     /// Things the user should know about the log itself (gaps).
     pub warnings: Vec<String>,
     rest: RestNoise,
     stillness: StillnessOptions,
+    /// The verdict on every stretch judged so far, by its samples.
+    verdicts: RefCell<HashMap<(usize, usize), Verdict>>,
+}
+
+/// What the detector makes of one candidate stretch of samples.
+#[derive(Clone, Debug)]
+enum Verdict {
+    Kept(Interval),
+    Stuck(Interval, usize),
+    Moving(Interval, String),
 }
 
 /// What the detector found at one threshold factor.
@@ -338,10 +405,7 @@ impl<'a> Detector<'a> {
                         accel.sigma[i] = f32::INFINITY;
                     }
                 });
-                let mut gyro = Activity {
-                    sigma: activity_series(g, half, &gaps),
-                    reference: sd.component_mul(sd).norm().max(f64::MIN_POSITIVE),
-                };
+                let mut reference = sd.component_mul(sd).norm().max(f64::MIN_POSITIVE);
                 if opts.init_static_s.is_none() {
                     // The gyroscope's noise varies between rests far more than the
                     // accelerometer's: its ς reference is its median over every quiet sample.
@@ -349,16 +413,19 @@ impl<'a> Detector<'a> {
                     // At most a million samples of it: the median needs no more, and a long
                     // log then costs no memory per sample here.
                     let stride = (n / 1_000_000).max(1);
-                    let rests: Vec<f32> = (0..n)
-                        .step_by(stride)
-                        .filter(|&i| f64::from(accel.sigma[i]) < k_min * accel.reference)
-                        .map(|i| gyro.sigma[i])
-                        .collect();
+                    let mut rests: Vec<f32> = Vec::new();
+                    sliding(g, half, &gaps, |i, s1, s2| {
+                        if i.is_multiple_of(stride)
+                            && f64::from(accel.sigma[i]) < k_min * accel.reference
+                        {
+                            rests.push(window_sigma(s1, s2, w));
+                        }
+                    });
                     if let Some(r) = quantile(rests, 0.5).filter(|r| *r > 0.0) {
-                        gyro.reference = r;
+                        reference = r;
                     }
                 }
-                Some(gyro)
+                Some(GyroActivity::new(g, half, &gaps, &opts.ks, reference)?)
             }
             _ => None,
         };
@@ -382,6 +449,7 @@ impl<'a> Detector<'a> {
             warnings,
             rest,
             stillness: opts.stillness.clone(),
+            verdicts: RefCell::default(),
         })
     }
 
@@ -410,9 +478,7 @@ impl<'a> Detector<'a> {
     }
 
     fn gyro_quiet(&self, i: usize, k: f64) -> bool {
-        self.gyro
-            .as_ref()
-            .is_none_or(|g| f64::from(g.sigma[i]) < k * g.reference)
+        self.gyro.as_ref().is_none_or(|g| g.quiet(i, k))
     }
 
     /// Trims the run of centres a..b while the gyroscope is not quiet, by at most one window
@@ -474,16 +540,31 @@ impl<'a> Detector<'a> {
             if end - start < self.min_samples.max(2) {
                 continue;
             }
-            if let Some(axis) = self.stuck_axis(start, end) {
-                found.stuck.push((self.interval(start, end), axis));
-                continue;
-            }
-            match self.still_part(start, end) {
-                Ok((start, end)) => found.kept.push(self.interval(start, end)),
-                Err(why) => found.moving.push((self.interval(start, end), why)),
+            // Neighbouring k mostly refine to the same stretches: judge each one once.
+            let verdict = self
+                .verdicts
+                .borrow_mut()
+                .entry((start, end))
+                .or_insert_with(|| self.verdict(start, end))
+                .clone();
+            match verdict {
+                Verdict::Kept(i) => found.kept.push(i),
+                Verdict::Stuck(i, axis) => found.stuck.push((i, axis)),
+                Verdict::Moving(i, why) => found.moving.push((i, why)),
             }
         }
         found
+    }
+
+    /// What becomes of the stretch of samples `start..end`.
+    fn verdict(&self, start: usize, end: usize) -> Verdict {
+        if let Some(axis) = self.stuck_axis(start, end) {
+            return Verdict::Stuck(self.interval(start, end), axis);
+        }
+        match self.still_part(start, end) {
+            Ok((start, end)) => Verdict::Kept(self.interval(start, end)),
+            Err(why) => Verdict::Moving(self.interval(start, end), why),
+        }
     }
 
     /// The part of samples `start..end` that passes the absolute stillness test: a block that
