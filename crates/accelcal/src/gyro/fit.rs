@@ -16,9 +16,11 @@ use nalgebra::{DMatrix, DVector, Dyn, Matrix3, Owned, SymmetricEigen, Vector3};
 
 /// One pair of consecutive rests, ready for the fit.
 #[derive(Clone, Debug)]
-struct Pair {
-    /// Steps (raw − b)·dt of the motion.
-    z: Vec<Vector3<f64>>,
+struct Pair<'a> {
+    /// The motion between them.
+    motion: &'a Motion<'a>,
+    /// The gyroscope's bias, kept through the fit.
+    bias: Vector3<f64>,
     /// The first rest's gravity direction.
     up_from: Vector3<f64>,
     /// Two unit vectors perpendicular to the second rest's direction.
@@ -29,7 +31,7 @@ struct Pair {
 
 /// The least-squares problem over the nine parameters K, E.
 struct RotationProblem<'a> {
-    pairs: &'a [Pair],
+    pairs: &'a [Pair<'a>],
     model: GyroModel,
 }
 
@@ -39,7 +41,7 @@ impl RotationProblem<'_> {
         let ups: Vec<Vector3<f64>> = self
             .pairs
             .par_iter()
-            .map(|pair| rotation(m, &pair.z).transpose() * pair.up_from)
+            .map(|pair| rotation(m, pair.motion.increments(&pair.bias)).transpose() * pair.up_from)
             .collect();
         let mut r = DVector::zeros(2 * self.pairs.len());
         for (p, (pair, up)) in self.pairs.iter().zip(&ups).enumerate() {
@@ -103,7 +105,7 @@ type Linearization = (DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
 impl RotationProblem<'_> {
     /// The rotation, residuals and Jacobian rows of `pair` at M, with dm = ∂vec(M)/∂θ.
     fn pair_rows(pair: &Pair, m: &Matrix3<f64>, dm: &[[f64; 9]; 9]) -> PairRows {
-        let (c, g) = rotation_and_derivative(m, &pair.z);
+        let (c, g) = rotation_and_derivative(m, pair.motion.increments(&pair.bias));
         let up = c.transpose() * pair.up_from;
         // d(up) = [up×]·δφ, δφ = G·vec(δM).
         let s = skew(&up);
@@ -162,9 +164,8 @@ pub fn direction_errors(model: &GyroModel, rests: &[Rest], motions: &[Motion]) -
     Ok(motions
         .iter()
         .map(|mo| {
-            let z = steps(mo, &model.bias);
             angle_deg(
-                &(rotation(&m, &z).transpose() * rests[mo.from].up),
+                &(rotation(&m, mo.increments(&model.bias)).transpose() * rests[mo.from].up),
                 &rests[mo.from + 1].up,
             )
         })
@@ -174,14 +175,6 @@ pub fn direction_errors(model: &GyroModel, rests: &[Rest], motions: &[Motion]) -
 /// The angle between two unit vectors (deg), precise for small angles too.
 fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b)).to_degrees()
-}
-
-fn steps(mo: &Motion, bias: &Vector3<f64>) -> Vec<Vector3<f64>> {
-    mo.raw
-        .iter()
-        .zip(&mo.dt)
-        .map(|(w, dt)| (w - bias) * *dt)
-        .collect()
 }
 
 /// Two unit vectors perpendicular to the unit vector `u` and to each other.
@@ -253,9 +246,9 @@ fn check_excitation(start: &GyroModel, motions: &[Motion]) -> Result<()> {
         .ok_or_else(|| Error::Data("the gyroscope's start scale is singular".into()))?;
     let mut s = Matrix3::zeros();
     for mo in motions {
-        for (w, dt) in mo.raw.iter().zip(&mo.dt) {
+        for (w, dt) in mo.steps() {
             let omega = m * (w - start.bias);
-            s += omega * omega.transpose() * *dt;
+            s += omega * omega.transpose() * dt;
         }
     }
     let eig = SymmetricEigen::new(s);
@@ -331,7 +324,9 @@ fn accel_covariance(
     }
     let d = inverse * jac.transpose() * &dr;
     let off = &dr - jac * &d;
-    let in_residuals = (&off * &acc.covariance * off.transpose()).trace();
+    // tr(off·Σ_a·offᵀ) as tr(Σ_a·offᵀ·off): a matrix of the accelerometer's size, not one of
+    // (2·pairs)², which for a day-long log of ten thousand turns would take gigabytes.
+    let in_residuals = (&acc.covariance * (off.transpose() * &off)).trace();
     Ok((&d * &acc.covariance * d.transpose(), in_residuals))
 }
 
@@ -367,7 +362,8 @@ pub fn fit_rotations(
         .iter()
         .zip(&sigmas)
         .map(|(mo, s)| Pair {
-            z: steps(mo, &start.bias),
+            motion: mo,
+            bias: start.bias,
             up_from: rests[mo.from].up,
             basis: perpendicular_basis(&rests[mo.from + 1].up),
             weight: if weighted { 1.0 / s } else { 1.0 },
@@ -444,15 +440,32 @@ mod tests {
         model.misalignment[(0, 1)] = 0.004;
         model.misalignment[(2, 0)] = -0.003;
         model.misalignment[(1, 2)] = 0.002;
-        let pairs: Vec<Pair> = (0..4)
+        let raws: Vec<Vec<Vector3<f64>>> = (0..4)
             .map(|p| {
                 let axis = Vector3::new(1.0 + p as f64, -0.5, 0.3 * p as f64).normalize();
-                let z = (0..150)
+                (0..150)
                     .map(|k| axis * (0.02 * (k as f64 / 150.0 * 3.1).sin()))
-                    .collect();
+                    .collect()
+            })
+            .collect();
+        let t: Vec<f64> = (0..=150).map(f64::from).collect();
+        let motions: Vec<Motion> = raws
+            .iter()
+            .map(|raw| Motion {
+                from: 0,
+                raw,
+                t: &t,
+                dt2: 150.0,
+            })
+            .collect();
+        let pairs: Vec<Pair> = motions
+            .iter()
+            .enumerate()
+            .map(|(p, motion)| {
                 let up = Vector3::new(0.3, -0.2 + 0.1 * p as f64, 0.9).normalize();
                 Pair {
-                    z,
+                    motion,
+                    bias: Vector3::zeros(),
                     up_from: up,
                     basis: perpendicular_basis(&Vector3::new(0.1, 0.7, 0.6).normalize()),
                     weight: 2.0 + p as f64,

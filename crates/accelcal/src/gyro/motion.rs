@@ -30,17 +30,33 @@ pub struct Rest {
     pub gyro_var: Vector3<f64>,
 }
 
-/// The motion between two consecutive rests.
+/// The motion between two consecutive rests, as slices of the log (a day-long log turns for
+/// hours: copying its turns would double its memory).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Motion {
+pub struct Motion<'a> {
     /// Index of the rest it starts from.
     pub from: usize,
     /// Raw gyroscope readings of the steps (raw units), one per step.
-    pub raw: Vec<Vector3<f64>>,
-    /// The steps' lengths (s).
-    pub dt: Vec<f64>,
+    pub raw: &'a [Vector3<f64>],
+    /// The times bounding the steps (s): one more than the readings.
+    pub t: &'a [f64],
     /// Σ dt² (s²): the integrated white noise's variance per unit rate variance.
     pub dt2: f64,
+}
+
+impl Motion<'_> {
+    /// Each step's raw reading and length (s).
+    pub fn steps(&self) -> impl Iterator<Item = (&Vector3<f64>, f64)> + '_ {
+        self.raw.iter().zip(self.t.windows(2).map(|w| w[1] - w[0]))
+    }
+
+    /// Each step's rotation vector (raw − `bias`)·dt, in raw units times seconds.
+    pub fn increments<'b>(
+        &'b self,
+        bias: &'b Vector3<f64>,
+    ) -> impl Iterator<Item = Vector3<f64>> + 'b {
+        self.steps().map(move |(w, dt)| (w - bias) * dt)
+    }
 }
 
 /// Cuts `margin_s` from each end of every interval (at most a quarter of its length): the
@@ -106,34 +122,39 @@ pub const GAP_STEPS: f64 = 3.0;
 /// The motions between consecutive rests: step k runs from sample k to k + 1 and uses
 /// reading k, from the last sample of one core to the first of the next. A motion with a time
 /// gap is left out, with a warning.
-pub fn motions(
-    t: &[f64],
-    gyro: &[Vector3<f64>],
+pub fn motions<'a>(
+    t: &'a [f64],
+    gyro: &'a [Vector3<f64>],
     rests: &[Rest],
     median_dt: f64,
     warnings: &mut Vec<String>,
-) -> Vec<Motion> {
+) -> Vec<Motion<'a>> {
     let mut out = Vec::with_capacity(rests.len().saturating_sub(1));
     for (j, pair) in rests.windows(2).enumerate() {
         let (a, b) = (pair[0].end - 1, pair[1].start);
-        let dt: Vec<f64> = (a..b).map(|k| t[k + 1] - t[k]).collect();
-        if let Some(k) = dt.iter().position(|&d| d > GAP_STEPS * median_dt) {
+        let motion = Motion {
+            from: j,
+            raw: &gyro[a..b],
+            t: &t[a..=b],
+            dt2: 0.0,
+        };
+        if let Some((k, (_, dt))) = motion
+            .steps()
+            .enumerate()
+            .find(|(_, (_, dt))| *dt > GAP_STEPS * median_dt)
+        {
             warnings.push(format!(
                 "the turn between the rests at {:.2} s and {:.2} s has a time gap of {:.3} s at \
                  {:.3} s: it is left out of the gyroscope fit",
                 pair[0].t_mid,
                 pair[1].t_mid,
-                dt[k],
+                dt,
                 t[a + k]
             ));
             continue;
         }
-        out.push(Motion {
-            from: j,
-            raw: gyro[a..b].to_vec(),
-            dt2: dt.iter().map(|d| d * d).sum(),
-            dt,
-        });
+        let dt2 = motion.steps().map(|(_, dt)| dt * dt).sum();
+        out.push(Motion { dt2, ..motion });
     }
     out
 }

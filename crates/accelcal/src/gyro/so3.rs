@@ -109,7 +109,7 @@ pub fn right_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The rotation C = Π_k exp(M·z_k) of a motion whose steps are z_k = (raw_k − b)·dt_k.
-pub fn rotation(m: &Matrix3<f64>, z: &[Vector3<f64>]) -> Matrix3<f64> {
+pub fn rotation(m: &Matrix3<f64>, z: impl IntoIterator<Item = Vector3<f64>>) -> Matrix3<f64> {
     let mut q = Quat::IDENTITY;
     for zk in z {
         q = q.mul(&Quat::exp(&(m * zk)));
@@ -122,7 +122,7 @@ pub fn rotation(m: &Matrix3<f64>, z: &[Vector3<f64>]) -> Matrix3<f64> {
 /// With C_k the product up to step k, δφ = Cᵀ·Σ_k C_k·J_r(φ_k)·δM·z_k.
 pub fn rotation_and_derivative(
     m: &Matrix3<f64>,
-    z: &[Vector3<f64>],
+    z: impl IntoIterator<Item = Vector3<f64>>,
 ) -> (Matrix3<f64>, [[f64; 9]; 3]) {
     let mut q = Quat::IDENTITY;
     let mut g = [[0.0; 9]; 3];
@@ -217,15 +217,15 @@ mod tests {
                 Vector3::new((6.0 * t).sin(), 1.5 * t, (3.0 * t).cos()) * 0.01
             })
             .collect();
-        let (c, g) = rotation_and_derivative(&m, &z);
-        assert!((c - rotation(&m, &z)).amax() < 1e-15);
+        let (c, g) = rotation_and_derivative(&m, z.iter().copied());
+        assert!((c - rotation(&m, z.iter().copied())).amax() < 1e-15);
         let h = 1e-6;
         for i in 0..3 {
             for j in 0..3 {
                 let mut d = Matrix3::zeros();
                 d[(i, j)] = h;
-                let plus = small_log(&(c.transpose() * rotation(&(m + d), &z)));
-                let minus = small_log(&(c.transpose() * rotation(&(m - d), &z)));
+                let plus = small_log(&(c.transpose() * rotation(&(m + d), z.iter().copied())));
+                let minus = small_log(&(c.transpose() * rotation(&(m - d), z.iter().copied())));
                 let num = (plus - minus) / (2.0 * h);
                 for a in 0..3 {
                     assert!((num[a] - g[a][3 * i + j]).abs() < 1e-8, "{i}{j}{a}");
