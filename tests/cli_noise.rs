@@ -201,3 +201,14 @@ fn moving_gapped_and_unitless_logs_are_refused() {
         stderr(&gap)
     );
 }
+
+/// Writes the 3-hour, 200 Hz static log (2.16 million rows × 7 columns) of the noise
+/// command's process timing to $ACCELCAL_NOISE_LOG: `ACCELCAL_NOISE_LOG=/tmp/still.txt cargo
+/// test --release --test cli_noise -- --ignored write_noise_benchmark_log`.
+#[test]
+#[ignore]
+fn write_noise_benchmark_log() {
+    let path = std::env::var("ACCELCAL_NOISE_LOG").expect("ACCELCAL_NOISE_LOG");
+    let text = accelcal::noise::simulate::static_log_text(200.0, 2_160_000, 1);
+    std::fs::write(path, text).unwrap();
+}

@@ -188,12 +188,18 @@ pub fn rest_noise(
         Vector3::from_fn(|axis, _| median(vars.iter().map(|v| v[axis]).collect()).sqrt())
     };
     let accel_sd = per_axis(&log.accel, &blocks);
-    let one_g = median(
+    // At most a million samples of |a|: the median needs no more, and a long rest then costs
+    // no memory per sample here.
+    let rest_samples: usize = blocks.iter().map(|r| r.len()).sum();
+    let stride = (rest_samples / 1_000_000).max(1);
+    let mut norms = Vec::with_capacity(rest_samples.div_ceil(stride));
+    norms.extend(
         blocks
             .iter()
             .flat_map(|r| log.accel[r.clone()].iter().map(|a| a.norm()))
-            .collect(),
+            .step_by(stride),
     );
+    let one_g = median(norms);
     if !(one_g > 0.0) {
         return Err(Error::Data(format!(
             "{}: the accelerometer reads zero in its quietest part: is it connected?",

@@ -20,25 +20,79 @@ pub fn octave_clusters(n: usize) -> Vec<usize> {
     m
 }
 
-/// Prefix sums S₀ = 0, S_k = Σ_{i<k} (y_i − mean) of `values` (n + 1 entries).
-pub fn centred_prefix_sums(values: impl Iterator<Item = f64> + Clone) -> Vec<f64> {
-    let (count, total) = values
-        .clone()
-        .fold((0usize, 0.0), |(c, s), v| (c + 1, s + v));
-    let mean = if count > 0 { total / count as f64 } else { 0.0 };
-    let mut sums = Vec::with_capacity(count + 1);
-    let mut s = 0.0;
-    sums.push(s);
-    for v in values {
-        s += v - mean;
-        sums.push(s);
+/// What the Allan variance can be computed of at once: one axis (f64) or three (a vector,
+/// one pass over the samples for all of them).
+pub trait Lanes:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<f64, Output = Self>
+    + std::ops::Div<f64, Output = Self>
+    + std::ops::AddAssign
+    + Send
+    + Sync
+{
+    /// Zero in every lane.
+    fn zero() -> Self;
+    /// Not a number in every lane (no value).
+    fn nan() -> Self;
+    /// Each lane squared.
+    fn squared(self) -> Self;
+}
+
+impl Lanes for f64 {
+    fn zero() -> Self {
+        0.0
     }
+    fn nan() -> Self {
+        f64::NAN
+    }
+    fn squared(self) -> Self {
+        self * self
+    }
+}
+
+impl Lanes for nalgebra::Vector3<f64> {
+    fn zero() -> Self {
+        Self::zeros()
+    }
+    fn nan() -> Self {
+        Self::repeat(f64::NAN)
+    }
+    fn squared(self) -> Self {
+        self.component_mul(&self)
+    }
+}
+
+/// Turns the samples `values` into their prefix sums S₀ = 0, S_k = Σ_{i<k} (y_i − mean), in
+/// place (n + 1 entries): a long record needs no second array.
+pub fn into_centred_prefix_sums<T: Lanes>(values: &mut Vec<T>) {
+    let count = values.len();
+    let total = values.iter().fold(T::zero(), |s, &v| s + v);
+    let mean = if count > 0 {
+        total / count as f64
+    } else {
+        T::zero()
+    };
+    let mut s = T::zero();
+    for v in values.iter_mut() {
+        s += *v - mean;
+        *v = s;
+    }
+    values.insert(0, T::zero());
+}
+
+/// Prefix sums S₀ = 0, S_k = Σ_{i<k} (y_i − mean) of `values` (n + 1 entries).
+pub fn centred_prefix_sums(values: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut sums = Vec::with_capacity(values.size_hint().0 + 1);
+    sums.extend(values);
+    into_centred_prefix_sums(&mut sums);
     sums
 }
 
 /// The overlapping Allan variance (units of y²) at cluster size `m` from the prefix sums
-/// `sums` of [`centred_prefix_sums`]; None when the record holds no pair of clusters.
-pub fn avar_from_sums(sums: &[f64], m: usize) -> Option<f64> {
+/// `sums` of [`into_centred_prefix_sums`]; None when the record holds no pair of clusters.
+pub fn avar_from_sums<T: Lanes>(sums: &[T], m: usize) -> Option<T> {
     let n = sums.len().checked_sub(1)?;
     if m == 0 || n < 2 * m {
         return None;
@@ -50,19 +104,20 @@ pub fn avar_from_sums(sums: &[f64], m: usize) -> Option<f64> {
         &sums[m..m + pairs],
         &sums[2 * m..2 * m + pairs],
     );
-    let mut acc = 0.0;
-    for ((a, b), c) in lo.iter().zip(mid).zip(hi) {
-        let d = c - 2.0 * b + a;
-        acc += d * d;
+    let mut acc = T::zero();
+    for ((&a, &b), &c) in lo.iter().zip(mid).zip(hi) {
+        acc += (c - b * 2.0 + a).squared();
     }
     Some(acc / (2.0 * pairs as f64 * (m * m) as f64))
 }
 
-/// The overlapping Allan variance at each cluster size of `clusters`.
-pub fn avar(sums: &[f64], clusters: &[usize]) -> Vec<f64> {
+/// The overlapping Allan variance at each cluster size of `clusters` (NaN where the record
+/// is too short), the sizes on every thread.
+pub fn avar<T: Lanes>(sums: &[T], clusters: &[usize]) -> Vec<T> {
+    use rayon::prelude::*;
     clusters
-        .iter()
-        .map(|&m| avar_from_sums(sums, m).unwrap_or(f64::NAN))
+        .par_iter()
+        .map(|&m| avar_from_sums(sums, m).unwrap_or_else(T::nan))
         .collect()
 }
 

@@ -63,30 +63,61 @@ impl AxisAllan {
 /// The Allan deviation and the noise fit of one axis: `values` are the axis's readings (SI)
 /// at `rate` Hz, `basis` is [`Basis::new`] for their count and [`allan::octave_clusters`].
 pub fn characterize_axis(
-    values: impl Iterator<Item = f64> + Clone,
+    values: impl Iterator<Item = f64>,
     rate: f64,
     basis: &Basis,
 ) -> Result<AxisAllan> {
-    if !(rate > 0.0 && rate.is_finite()) {
-        return Err(Error::Data(format!(
-            "the sampling rate must be a positive number of Hz, not {rate}"
-        )));
-    }
+    check_rate(rate)?;
     let sums = allan::centred_prefix_sums(values);
-    if sums.len() - 1 != basis.pairs.first().map_or(0, |&p| p as usize + 1) {
-        return Err(Error::Data(format!(
-            "the record has {} samples; the Allan variance needs at least 40",
-            sums.len() - 1
-        )));
-    }
+    check_length(sums.len() - 1, basis)?;
     let q = allan::avar(&sums, &basis.clusters);
     drop(sums);
+    fit_axis(q, rate, basis)
+}
+
+/// An error unless `basis` was made for a record of `n` samples.
+fn check_length(n: usize, basis: &Basis) -> Result<()> {
+    if n != basis.pairs.first().map_or(0, |&p| p as usize + 1) {
+        return Err(Error::Data(format!(
+            "the record has {n} samples; the Allan variance needs at least 40"
+        )));
+    }
+    Ok(())
+}
+
+/// The fit of one axis's Allan variances `q` at the cluster sizes of `basis`.
+fn fit_axis(q: Vec<f64>, rate: f64, basis: &Basis) -> Result<AxisAllan> {
     let fit = fit::fit(&q, basis, rate)?;
     Ok(AxisAllan {
         tau: basis.clusters.iter().map(|&m| m as f64 / rate).collect(),
         adev: q.iter().map(|v| v.sqrt()).collect(),
         fit,
     })
+}
+
+/// The Allan deviation and fit of the three axes of `samples` (readings in SI at `rate` Hz),
+/// which become their prefix sums in place: a long record costs no memory on top of itself.
+pub fn characterize_sensor(
+    samples: &mut Vec<nalgebra::Vector3<f64>>,
+    rate: f64,
+    basis: &Basis,
+) -> Result<[AxisAllan; 3]> {
+    check_rate(rate)?;
+    check_length(samples.len(), basis)?;
+    allan::into_centred_prefix_sums(samples);
+    let q = allan::avar(samples, &basis.clusters);
+    let axis = |a: usize| fit_axis(q.iter().map(|v| v[a]).collect(), rate, basis);
+    Ok([axis(0)?, axis(1)?, axis(2)?])
+}
+
+/// An error unless `rate` is a sampling rate.
+fn check_rate(rate: f64) -> Result<()> {
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Error::Data(format!(
+            "the sampling rate must be a positive number of Hz, not {rate}"
+        )));
+    }
+    Ok(())
 }
 
 /// The basis for a record of `n` samples at octave-spaced τ, or an error when the record is

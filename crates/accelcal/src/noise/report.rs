@@ -2,9 +2,9 @@
 //! and fit of every axis of both sensors, what the user should be told, Kalibr's `imu.yaml`
 //! and the JSON of the results. The `noise` command and the Python package both use it.
 
-use super::{AxisAllan, Estimate, basis_for, characterize_axis};
+use super::{AxisAllan, Estimate, basis_for, characterize_sensor};
 use crate::calibration::Calibration;
-use crate::detect::{DetectOptions, Detector};
+use crate::detect::stillness::{StillnessOptions, check_log_static};
 use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
 use crate::model::Inverse;
@@ -72,17 +72,18 @@ pub fn noise_report(
     if let Some(g) = log.gyro.as_mut() {
         g.iter_mut().for_each(|w| *w *= gyro_scale);
     }
-    let log = &log;
-    let basis = basis_for(log.len()).map_err(|e| Error::Data(format!("{}: {e}", log.file)))?;
+    // The readings become prefix sums below (one entry more): the count is kept here.
+    let samples = log.len();
+    let basis = basis_for(samples).map_err(|e| Error::Data(format!("{}: {e}", log.file)))?;
     let mut sensors = vec![characterize(
         "accelerometer",
         "m/s^2",
-        &log.accel,
+        &mut log.accel,
         rate,
         &basis,
     )?];
     let mut warnings = Vec::new();
-    if let Some(g) = &log.gyro {
+    if let Some(g) = log.gyro.as_mut() {
         sensors.push(characterize("gyroscope", "rad/s", g, rate, &basis)?);
     } else {
         warnings.push(
@@ -117,13 +118,13 @@ pub fn noise_report(
                  past the flat floor, and τ reaches only a tenth of the log",
                 s.name,
                 short.join(", "),
-                log.len() as f64 / rate
+                samples as f64 / rate
             ));
         }
     }
     Ok(NoiseReport {
         file: log.file.clone(),
-        samples: log.len(),
+        samples,
         rate,
         sensors,
         warnings,
@@ -159,44 +160,20 @@ fn sampling_rate(log: &Log, given: Option<f64>) -> Result<f64> {
     Ok(given.unwrap_or(1.0 / dt))
 }
 
-/// Refuses a log that moves: the detector's static intervals (at its most lenient threshold)
-/// must cover the whole log.
+/// Refuses a log that moves: the whole log must pass the absolute stillness test of the
+/// calibration's logs (block means, gyroscope rate and noise against the quietest part).
 fn check_static(log: &Log) -> Result<()> {
-    let opts = DetectOptions::default();
-    let detector = Detector::new(log, &opts)?;
-    let k = opts.ks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let (intervals, _) = detector.intervals(k);
-    let t = log.times()?;
-    let n = log.len();
-    // The gaps between static intervals (and at the ends) are motion.
-    let mut edges = vec![0usize];
-    for iv in &intervals {
-        edges.push(iv.start);
-        edges.push(iv.end);
-    }
-    edges.push(n);
-    let moving: Vec<(usize, usize)> = edges
-        .chunks(2)
-        .map(|c| (c[0], c[1]))
-        .filter(|(a, b)| b > a)
-        .collect();
-    let moving_samples: usize = moving.iter().map(|(a, b)| b - a).sum();
-    if let Some(&(a, b)) = moving.first() {
-        return Err(Error::Refused(format!(
-            "{}: the log moves ({} stretch{} of motion, {:.1} % of the samples; the first from \
-             line {} to line {}, t = {:.2}–{:.2} s): the noise needs a static log — cut out a \
-             still part",
-            log.file,
-            moving.len(),
-            if moving.len() == 1 { "" } else { "es" },
-            100.0 * moving_samples as f64 / n as f64,
-            log.lines.get(a),
-            log.lines.get(b - 1),
-            t[a],
-            t[b - 1]
-        )));
-    }
-    Ok(())
+    let refused = |message: String| {
+        Error::Refused(format!(
+            "{message}: the log moves, and the noise needs a static log — cut out a still \
+             part"
+        ))
+    };
+    let verdict = check_log_static(log, &StillnessOptions::default()).map_err(|e| match e {
+        Error::Data(message) => refused(message),
+        other => other,
+    });
+    verdict.map(|_| ())
 }
 
 /// Converts the accelerometer readings to m/s²: by the unit's scale (`scale`: m/s² per
@@ -239,19 +216,16 @@ fn accel_to_si(log: &mut Log, scale: Option<f64>, cal: Option<&Calibration>) -> 
     Ok(())
 }
 
-/// The Allan deviation and fit of the three axes of `samples`, on two threads' worth of
-/// memory at a time (one prefix-sum array per axis in flight).
+/// The Allan deviation and fit of the three axes of `samples`, which become their prefix
+/// sums (the log is not needed afterwards).
 fn characterize(
     name: &'static str,
     unit: &'static str,
-    samples: &[Vector3<f64>],
+    samples: &mut Vec<Vector3<f64>>,
     rate: f64,
     basis: &super::Basis,
 ) -> Result<Sensor> {
-    let axes = (0..3)
-        .into_par_iter()
-        .map(|axis| characterize_axis(samples.iter().map(|v| v[axis]), rate, basis))
-        .collect::<Result<Vec<_>, _>>()?;
+    let axes = characterize_sensor(samples, rate, basis)?.into();
     Ok(Sensor { name, unit, axes })
 }
 
