@@ -411,3 +411,22 @@ fn write_benchmark_log() {
     assert_eq!(text.lines().count(), accelcal::simulate_log::BENCHMARK_ROWS);
     std::fs::write(path, text).unwrap();
 }
+
+/// Writes the 10-million-row, 7-column log of the memory figure in docs/logs.md to
+/// $ACCELCAL_MEMORY_LOG: data/mpu9150/imu0.log repeated, with a time column at 100 Hz.
+/// `ACCELCAL_MEMORY_LOG=/tmp/big7.txt cargo test --test cli_logs -- --ignored
+/// write_memory_benchmark_log`.
+#[test]
+#[ignore]
+fn write_memory_benchmark_log() {
+    use std::io::Write;
+    let path = std::env::var("ACCELCAL_MEMORY_LOG").expect("ACCELCAL_MEMORY_LOG");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/mpu9150/imu0.log");
+    let text = std::fs::read_to_string(source).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    for j in 0..10_000_000usize {
+        writeln!(out, "{:.2} {}", j as f64 / 100.0, rows[j % rows.len()]).unwrap();
+    }
+    out.flush().unwrap();
+}
