@@ -285,3 +285,75 @@ fn a_users_calibration_is_its_own_truth_and_its_uncertainty_is_propagated() {
     assert_eq!(run("4")["added_final_error_m"], v["added_final_error_m"]);
     assert_ne!(run("5")["added_final_error_m"], v["added_final_error_m"]);
 }
+
+#[test]
+fn a_noise_file_sets_the_gyro_random_walk_as_the_option_would() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let log = accelcal::noise::simulate::static_log_text(100.0, 3000, 3);
+    std::fs::write(d.join("still.txt"), log).unwrap();
+    let args = [
+        "noise",
+        "still.txt",
+        "--unit",
+        "m/s^2",
+        "--gyro-unit",
+        "rad/s",
+        "--out",
+        "imu.yaml",
+    ];
+    let noise = accelcal(d, &args);
+    assert!(noise.status.success(), "{}", stderr(&noise));
+    let yaml = std::fs::read_to_string(d.join("imu.yaml")).unwrap();
+    let density: f64 = yaml
+        .lines()
+        .find_map(|l| l.strip_prefix("gyroscope_noise_density:"))
+        .and_then(|v| v.split('#').next())
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    // rad/s/√Hz is rad/√s; one √s is 1/60 of a √h.
+    let arw = density.to_degrees() * 60.0;
+    let run = |extra: &[&str]| {
+        let mut a = vec!["navigate", "--hours", "2", "--rate", "10", "--json"];
+        a.extend_from_slice(extra);
+        let o = accelcal(d, &a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (json(&o), stderr(&o))
+    };
+    let (from_file, said) = run(&["--noise", "imu.yaml"]);
+    let arw_text = format!("{arw:e}");
+    let (given, _) = run(&["--gyro-arw", &arw_text]);
+    assert!(
+        said.contains("gyro angle random walk from imu.yaml"),
+        "{said}"
+    );
+    for key in ["final_error_nmi", "max_error_nmi"] {
+        let (a, b) = (num(&from_file, key), num(&given, key));
+        assert!((a / b - 1.0).abs() < 1e-9, "{key}: {a} vs {b}");
+    }
+    // A MEMS gyroscope's random walk is far from the default FOG's 0.001 °/√h.
+    let (fog, _) = run(&[]);
+    assert!(num(&from_file, "final_error_nmi") > 10.0 * num(&fog, "final_error_nmi"));
+    // The option and the file are one or the other; a file without the key, or with a bad
+    // value, is named.
+    let both = accelcal(d, &["navigate", "--noise", "imu.yaml", "--gyro-arw", "0.1"]);
+    assert_eq!(both.status.code(), Some(2));
+    std::fs::write(
+        d.join("bad.yaml"),
+        "update_rate: 100\ngyroscope_noise_density: -1\n",
+    )
+    .unwrap();
+    let bad = accelcal(d, &["navigate", "--noise", "bad.yaml", "--hours", "0.1"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("bad.yaml:2"), "{}", stderr(&bad));
+    std::fs::write(d.join("none.yaml"), "update_rate: 100\n").unwrap();
+    let none = accelcal(d, &["navigate", "--noise", "none.yaml", "--hours", "0.1"]);
+    assert_eq!(none.status.code(), Some(2), "{}", stderr(&none));
+    assert!(
+        stderr(&none).contains("none.yaml: no gyroscope_noise_density"),
+        "{}",
+        stderr(&none)
+    );
+}

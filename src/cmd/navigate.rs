@@ -53,6 +53,12 @@ pub struct Args {
     /// Gyro angle random walk, °/√h.
     #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
     gyro_arw: f64,
+    /// A noise file (the imu.yaml of `accelcal noise`, or any Kalibr imu.yaml): the gyro angle
+    /// random walk is its gyroscope_noise_density (rad/s/√Hz, converted to °/√h) instead of
+    /// --gyro-arw. The accelerometer keys are not used: the test's accelerometers err only
+    /// by their calibration and --accel-bias.
+    #[arg(long, value_name = "IMU_YAML", conflicts_with = "gyro_arw")]
+    noise: Option<PathBuf>,
     /// Extra accelerometer bias on x, y, z, g (added to the specific force the sensor sees).
     #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0",
           value_parser = parse_triple, allow_hyphen_values = true)]
@@ -148,8 +154,36 @@ fn config(a: &Args) -> anyhow::Result<StaticTestConfig> {
     Ok(config)
 }
 
+/// °/√h per rad/√s (= rad/s/√Hz): degrees per radian times √(3600 s/h).
+const DEG_SQRT_H_PER_RAD_SQRT_S: f64 = 180.0 / std::f64::consts::PI * 60.0;
+
+/// The gyro angle random walk (°/√h) of the noise file `path`, said on stderr.
+fn arw_from_noise_file(path: &std::path::Path) -> anyhow::Result<f64> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| accelcal::Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    let density = accelcal::noise::report::kalibr_value(&file, &text, "gyroscope_noise_density")?;
+    let arw = density * DEG_SQRT_H_PER_RAD_SQRT_S;
+    eprintln!(
+        "accelcal: gyro angle random walk from {file}: gyroscope_noise_density {density:e} \
+         rad/s/√Hz = {arw:.6} °/√h"
+    );
+    Ok(arw)
+}
+
+/// `x` with at most six decimals, without trailing zeros.
+fn short(x: f64) -> String {
+    let s = format!("{x:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// Runs `accelcal navigate`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(mut a: Args) -> anyhow::Result<()> {
+    if let Some(path) = &a.noise {
+        a.gyro_arw = arw_from_noise_file(path)?;
+    }
     let config = config(&a)?;
     // Fail before a run of minutes rather than after it.
     let truth_file = a
@@ -159,6 +193,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .map(std::path::Path::new);
     let mut inputs: Vec<&std::path::Path> = truth_file.into_iter().collect();
     inputs.extend(a.cal.as_deref());
+    inputs.extend(a.noise.as_deref());
     let mut outputs = Outputs::new(a.force, &inputs);
     if let Some(out) = &a.out {
         outputs.add(out)?;
@@ -196,7 +231,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.lat,
         a.lon,
         a.gyro_bias,
-        a.gyro_arw,
+        short(a.gyro_arw),
         match a.align {
             Align::True => "true initial",
             Align::Coarse => "coarse-aligned (60 s)",
@@ -253,7 +288,7 @@ fn run_uncertainty(
         a.lat,
         a.lon,
         a.gyro_bias,
-        a.gyro_arw
+        short(a.gyro_arw)
     );
     let cost = crate::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
     if let Some(out) = &a.out {

@@ -245,6 +245,37 @@ fn worst(sensor: &Sensor, get: impl Fn(&AxisAllan) -> Estimate) -> (f64, usize, 
         })
 }
 
+/// The number under `key` in the Kalibr imu.yaml `text` (the content of `file`): a flat
+/// `key: value  # comment` mapping, as [`kalibr_yaml`] writes it. A missing key, or a value
+/// that is not a finite number ≥ 0, is an error naming the file (and line).
+pub fn kalibr_value(file: &str, text: &str, key: &str) -> Result<f64> {
+    for (i, line) in text.lines().enumerate() {
+        let body = line.split('#').next().unwrap_or("");
+        let Some((k, v)) = body.split_once(':') else {
+            continue;
+        };
+        if k.trim() != key {
+            continue;
+        }
+        return match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+            _ => Err(Error::Input {
+                file: file.to_string(),
+                line: i + 1,
+                column: key.to_string(),
+                message: format!(
+                    "'{}' is not a noise value (a finite number ≥ 0)",
+                    crate::io::table::shown(v.trim())
+                ),
+            }),
+        };
+    }
+    Err(Error::File {
+        file: file.to_string(),
+        message: format!("no {key}: give a Kalibr imu.yaml, as `accelcal noise --out` writes it"),
+    })
+}
+
 /// Kalibr's imu.yaml of the report, with comments saying what each value is.
 pub fn kalibr_yaml(report: &NoiseReport) -> String {
     let (rate, sensors) = (report.rate, &report.sensors);
