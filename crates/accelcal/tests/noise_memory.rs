@@ -41,6 +41,18 @@ static GLOBAL: Peak = Peak;
 /// The tests of this file one at a time: the counters are the process's.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// What `f` returns, run on a pool of two threads, and the most bytes it held at once.
+fn on_two_threads<R: Send>(f: impl FnOnce() -> R + Send) -> (R, usize) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let base = CURRENT.load(Ordering::SeqCst);
+    PEAK.store(base, Ordering::SeqCst);
+    let result = pool.install(f);
+    (result, PEAK.load(Ordering::SeqCst) - base)
+}
+
 #[test]
 fn six_axes_on_two_threads_stay_within_64_bytes_a_sample() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -56,20 +68,13 @@ fn six_axes_on_two_threads_stay_within_64_bytes_a_sample() {
             )
         })
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let base = CURRENT.load(Ordering::SeqCst);
-    PEAK.store(base, Ordering::SeqCst);
-    let results = pool.install(|| {
+    let (results, extra) = on_two_threads(|| {
         let basis = basis_for(n).unwrap();
         data.par_iter()
             .map(|axis| characterize_axis(axis.iter().copied(), rate, &basis).unwrap())
             .collect::<Vec<_>>()
     });
     assert_eq!(results.len(), 6);
-    let extra = PEAK.load(Ordering::SeqCst) - base;
     let per_sample = extra as f64 / n as f64;
     eprintln!(
         "working memory {per_sample:.3} bytes a sample on top of 48 of readings ({extra} bytes)"
@@ -118,20 +123,12 @@ fn the_whole_report_needs_at_most_16_bytes_a_sample_beyond_the_log() {
         gyro: Some(sensor(&MEMS_GYRO, [0.002, -0.001, 0.003], rate, n, 4)),
         lines: LineNumbers::consecutive(1, n),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let base = CURRENT.load(Ordering::SeqCst);
-    PEAK.store(base, Ordering::SeqCst);
-    let report = pool
-        .install(|| noise_report(log, None, Some(1.0), None, 1.0))
-        .unwrap();
+    let (report, extra) = on_two_threads(|| noise_report(log, None, Some(1.0), None, 1.0));
+    let report = report.unwrap();
     assert_eq!(report.samples, n);
     // The white noise it finds is the one simulated (a check that the work was done).
     let got = report.sensors[0].axes[2].fit.noise_density().value.unwrap();
     assert!((got / MEMS_ACCEL.noise_density - 1.0).abs() < 0.05, "{got}");
-    let extra = PEAK.load(Ordering::SeqCst) - base;
     let per_sample = extra as f64 / n as f64;
     eprintln!("beyond the log's 56 bytes a sample: {per_sample:.3} ({extra} bytes)");
     // Measured 8.1–9.1 bytes a sample alone, up to 12 with the workspace's other tests
