@@ -1,4 +1,5 @@
-//! Shared helpers of the integration tests: the independent reference values.
+//! Shared helpers of the integration tests: the independent reference values and the
+//! recordings.
 #![allow(dead_code)]
 
 use std::collections::HashMap;
@@ -28,4 +29,66 @@ pub fn toml_doc(file: &str) -> toml::Table {
 /// A TOML number as f64.
 pub fn as_f64(v: &toml::Value) -> f64 {
     v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap()
+}
+
+/// Sampling rate of imucal's Ferraris session (Hz).
+pub const FERRARIS_RATE: f64 = 204.8;
+
+/// imucal's annotated Ferraris session (data/ferraris): the log and each sample's section
+/// label.
+pub fn ferraris_session() -> (accelcal::io::log::Log, Vec<String>) {
+    use accelcal::io::log::{LogFormat, log_from_table};
+    use accelcal::io::{Format, Table};
+    let mut table = Table::read(
+        std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/ferraris/annotated_session.csv"
+        )),
+        Format::Csv,
+    )
+    .unwrap();
+    let how = LogFormat {
+        columns: ["part", "-", "ax", "ay", "az", "wx", "wy", "wz"]
+            .map(String::from)
+            .to_vec(),
+        rate: Some(FERRARIS_RATE),
+        ..LogFormat::default()
+    };
+    let log = log_from_table(&mut table, &how).unwrap();
+    let labels = table
+        .text("part")
+        .unwrap()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    (log, labels)
+}
+
+/// data/mpu9150/imu`i`.log (100 Hz, m/s²) and its accelerometer's gauge9 log calibration
+/// (local gravity 9.81 m/s², the authors' value).
+pub fn mpu9150_calibrated(i: usize) -> (accelcal::io::log::Log, accelcal::detect::LogCalibration) {
+    use accelcal::coefficients::{COUNT, Coefficients, Model};
+    use accelcal::io::log::{LogFormat, read_log};
+    let path = format!(
+        "{}/../../data/mpu9150/imu{i}.log",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let how = LogFormat {
+        rate: Some(100.0),
+        ..LogFormat::default()
+    };
+    let log = read_log(std::path::Path::new(&path), &how).unwrap();
+    let units = accelcal::strategy::direct::Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    };
+    let got = accelcal::detect::calibrate_log(
+        &log,
+        &accelcal::detect::DetectOptions::default(),
+        Model::Gauge9,
+        &Coefficients([0.0; COUNT]),
+        &units,
+    )
+    .unwrap();
+    (log, got)
 }

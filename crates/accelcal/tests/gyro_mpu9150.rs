@@ -2,12 +2,10 @@
 //! before and after calibration, the drift check, and the authors' published gyroscope scale
 //! errors and biases (data/mpu9150/README.txt, table columns #1..#5 = imu0..imu4).
 
+mod common;
+
 use accelcal::Model;
-use accelcal::coefficients::{COUNT, Coefficients};
-use accelcal::detect::{DetectOptions, calibrate_log};
 use accelcal::gyro::{GyroOptions, calibrate_gyro_after};
-use accelcal::io::log::{LogFormat, read_log};
-use accelcal::strategy::direct::Units;
 
 /// The authors' table: gyroscope s_x, s_y, s_z (%) and b_x, b_y, b_z (deg/s) per sensor.
 const PUBLISHED: [([f64; 3], [f64; 3]); 5] = [
@@ -20,28 +18,8 @@ const PUBLISHED: [([f64; 3], [f64; 3]); 5] = [
 
 #[test]
 fn five_mpu9150_gyroscopes_against_the_published_table() {
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    };
     for (i, (s_pub, b_pub)) in PUBLISHED.iter().enumerate() {
-        let path = format!(
-            "{}/../../data/mpu9150/imu{i}.log",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let how = LogFormat {
-            rate: Some(100.0),
-            ..LogFormat::default()
-        };
-        let log = read_log(std::path::Path::new(&path), &how).unwrap();
-        let acc = calibrate_log(
-            &log,
-            &DetectOptions::default(),
-            Model::Gauge9,
-            &Coefficients([0.0; COUNT]),
-            &units,
-        )
-        .unwrap();
+        let (log, acc) = common::mpu9150_calibrated(i);
         let out = calibrate_gyro_after(&log, &acc, Model::Gauge9, &GyroOptions::default()).unwrap();
         let c = &out.calibration;
         let [before, after] = c.fit.rms_direction_error_deg;

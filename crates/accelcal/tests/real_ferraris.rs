@@ -7,10 +7,10 @@
 //! K_i = g·K_a,ii·R_a,ii, E_ij = R_a,ij / R_a,ii, A0_i = b_a,i / K_i. imucal's K_a,ii is the
 //! norm of row i of diag(K)·E/g, i.e. K_i/g·|E row i| (differs from ours by < 0.03 % here).
 
+mod common;
+
 use accelcal::Error;
 use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::io::log::{LogFormat, log_from_table};
-use accelcal::io::{Format, Table};
 use accelcal::positions::Positions;
 use accelcal::sections::positions_from_sections;
 use accelcal::solve::lm;
@@ -33,23 +33,8 @@ fn reference() -> (Matrix3<f64>, Matrix3<f64>, Vector3<f64>) {
 
 /// The six sections as positions with their nominal orientations, in file order of SECTIONS.
 fn sections() -> Positions {
-    let mut table = Table::read(
-        std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../data/ferraris/annotated_session.csv"
-        )),
-        Format::Csv,
-    )
-    .unwrap();
-    let how = LogFormat {
-        columns: ["part", "-", "ax", "ay", "az", "wx", "wy", "wz"]
-            .map(String::from)
-            .to_vec(),
-        rate: Some(204.8),
-        ..LogFormat::default()
-    };
-    let log = log_from_table(&mut table, &how).unwrap();
-    let labels = table.text("part").unwrap();
+    let (log, labels) = common::ferraris_session();
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
     let mut positions = positions_from_sections(&log, &labels, 700).unwrap();
     // In SECTIONS order: x_p, x_a, y_p, y_a, z_p, z_a (the file starts with x_a).
     positions.items.sort_by_key(|p| {

@@ -8,17 +8,17 @@
 //! axes (accelerometer vs nominal), (2) imucal's g-sensitivity K_ga·a, subtracted during the
 //! turns, (3) the bias (imucal's removes K_ga·a too).
 
+mod common;
+
 use accelcal::Model;
 use accelcal::gyro::GyroOutcome;
 use accelcal::gyro::ferraris::{TurnAxes, calibrate_ferraris};
-use accelcal::io::log::{Log, LogFormat, log_from_table};
-use accelcal::io::{Format, Table};
+use accelcal::io::log::Log;
 use accelcal::model::Inverse;
 use accelcal::sections::positions_from_sections;
 use accelcal::strategy::direct::{Units, calibrate_turntable};
 use nalgebra::Matrix3;
 
-const RATE: f64 = 204.8;
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 fn reference() -> serde_json::Value {
@@ -35,29 +35,7 @@ fn matrix(v: &serde_json::Value, key: &str) -> Matrix3<f64> {
 }
 
 fn session() -> (Log, Vec<String>) {
-    let mut table = Table::read(
-        std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../data/ferraris/annotated_session.csv"
-        )),
-        Format::Csv,
-    )
-    .unwrap();
-    let how = LogFormat {
-        columns: ["part", "-", "ax", "ay", "az", "wx", "wy", "wz"]
-            .map(String::from)
-            .to_vec(),
-        rate: Some(RATE),
-        ..LogFormat::default()
-    };
-    let log = log_from_table(&mut table, &how).unwrap();
-    let labels = table
-        .text("part")
-        .unwrap()
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    (log, labels)
+    common::ferraris_session()
 }
 
 fn ferraris(axes: TurnAxes) -> (GyroOutcome, Log, Vec<String>, Inverse) {

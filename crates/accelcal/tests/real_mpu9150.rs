@@ -7,11 +7,10 @@
 //! NOx = m_yz = (1+Sy)·Eyx; b = K⊙A0 (m/s²). Both are upper-triangular, i.e. the same gauge,
 //! so the numbers compare directly.
 
-use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::{DetectOptions, calibrate_log};
-use accelcal::io::log::{LogFormat, read_log};
+mod common;
+
+use accelcal::coefficients::{Coefficients, Model};
 use accelcal::model::Inverse;
-use accelcal::strategy::direct::Units;
 
 const G: f64 = 9.81;
 
@@ -28,13 +27,6 @@ const TABLE: [[f64; 9]; 5] = [
     ],
     [0.251, 0.286, 0.804, 0.056, 0.0, 0.191, 0.07, 0.036, 0.182],
 ];
-
-fn path(i: usize) -> String {
-    format!(
-        "{}/../../data/mpu9150/imu{i}.log",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
 
 /// Our coefficients in the authors' parameterization (same order as TABLE).
 fn theirs(c: &Coefficients) -> [f64; 9] {
@@ -56,24 +48,8 @@ fn theirs(c: &Coefficients) -> [f64; 9] {
 
 #[test]
 fn every_log_matches_the_published_table() {
-    let how = LogFormat {
-        rate: Some(100.0),
-        ..LogFormat::default()
-    };
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: G,
-    };
     for i in 0..5 {
-        let log = read_log(std::path::Path::new(&path(i)), &how).unwrap();
-        let got = calibrate_log(
-            &log,
-            &DetectOptions::default(),
-            Model::Gauge9,
-            &Coefficients([0.0; COUNT]),
-            &units,
-        )
-        .unwrap();
+        let (_, got) = common::mpu9150_calibrated(i);
         let cal = &got.outcome.calibration;
         let ours = theirs(&cal.coefficients);
         let inv = Inverse::new(&cal.coefficients).unwrap();
