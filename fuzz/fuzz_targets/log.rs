@@ -1,5 +1,5 @@
 //! The raw-log reader on arbitrary bytes, guessing the layout or told CSV or text by the first
-//! byte, with and without a sampling rate: an error or a log, never a panic.
+//! byte, with and without a sampling rate and --skip-rows: an error or a log, never a panic.
 #![no_main]
 
 use accelcal::io::Format;
@@ -20,11 +20,14 @@ fuzz_target!(|data: &[u8]| {
         _ => Some(Format::Text),
     };
     let rate = (how & 4 != 0).then_some(100.0);
+    // Bit 3: --skip-rows, of 0 to 15 lines (the high bits).
+    let skip_rows = (how & 8 != 0).then_some(usize::from(how >> 4));
     let path = common::as_file(rest);
     let how = LogFormat {
         format,
         columns: Vec::new(),
         rate,
+        skip_rows,
     };
     match read_log(&path, &how) {
         Ok(log) => {
