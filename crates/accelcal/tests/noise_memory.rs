@@ -131,8 +131,9 @@ fn the_whole_report_needs_at_most_16_bytes_a_sample_beyond_the_log() {
     assert!((got / MEMS_ACCEL.noise_density - 1.0).abs() < 0.05, "{got}");
     let per_sample = extra as f64 / n as f64;
     eprintln!("beyond the log's 56 bytes a sample: {per_sample:.3} ({extra} bytes)");
-    // Measured 8.1–9.1 bytes a sample alone, up to 12 with the workspace's other tests
-    // running beside it; a copy of one axis (8 bytes) or of a sensor (24) would show.
+    // Measured 8.1–9.1 bytes a sample when this file runs alone and 12 once in a whole
+    // `cargo test --workspace` (the allocator's count differs by run; the cause is not
+    // found). A copy of one axis (8 bytes) or of a sensor (24) goes past the bound.
     assert!(
         extra <= 16 * n,
         "{per_sample} bytes a sample beyond the log"

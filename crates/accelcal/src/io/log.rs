@@ -338,23 +338,21 @@ impl Rows for LogRows<'_> {
         let Some(roles) = &self.roles else {
             return Ok(());
         };
-        let get = |col: usize| -> Result<f64> {
-            match parse_number(cells[col]) {
-                Some(v) if v.is_finite() => Ok(v),
-                _ => Err(bad_cell(file, line, &self.columns[col], cells[col])),
-            }
-        };
-        let v3 = |c: [usize; 3]| -> Result<Vector3<f64>> {
-            Ok(Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?))
-        };
-        if let Some(c) = roles.t {
-            self.t.push(get(c)?);
+        // The columns the log keeps, as numbers, in the order t, accelerometer, gyroscope (the
+        // first bad one is named); the others (skipped with `-`) are not read.
+        let mut values = vec![f64::NAN; cells.len()];
+        let kept = roles
+            .t
+            .into_iter()
+            .chain(roles.accel)
+            .chain(roles.gyro.into_iter().flatten());
+        for col in kept {
+            values[col] = match parse_number(cells[col]) {
+                Some(v) if v.is_finite() => v,
+                _ => return Err(bad_cell(file, line, &self.columns[col], cells[col])),
+            };
         }
-        self.accel.push(v3(roles.accel)?);
-        if let Some(g) = roles.gyro {
-            self.gyro.push(v3(g)?);
-        }
-        self.lines.push(line);
+        self.numbers(line, &values);
         Ok(())
     }
 }
