@@ -101,7 +101,7 @@ fn c_header(
     path: &std::path::Path,
     cal: &accelcal::Calibration,
 ) -> anyhow::Result<accelcal::io::export::Export> {
-    use accelcal::io::export_c::{LinearTwin, to_c_header_with};
+    use accelcal::io::export::c::{LinearTwin, to_c_header_with};
     let twin = match accelcal::io::calibration_file::read_gyroscope(path)? {
         None => None,
         Some(g) => Some(LinearTwin {

@@ -248,12 +248,12 @@ pub fn export(
     };
     match (to, gyro_out) {
         ("kalibr", _) => {
-            let e = accelcal::io::export_gyro::gyro_to_kalibr(cal, &g)?;
+            let e = accelcal::io::export::kalibr::gyro_to_kalibr(cal, &g)?;
             e.warnings.iter().for_each(|w| warn(w));
             Ok(e.text)
         }
         ("imutk", Some(path)) => {
-            let e = accelcal::io::export_gyro::gyro_to_imutk(&g)?;
+            let e = accelcal::io::export::imutk::gyro_to_imutk(&g)?;
             write_file(path, &e.text, force)?;
             eprintln!("accelcal: gyroscope exported to {}", path.display());
             Ok(String::new())

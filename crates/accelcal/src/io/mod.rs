@@ -2,10 +2,6 @@
 
 pub mod calibration_file;
 pub mod export;
-pub mod export_autopilot;
-pub mod export_c;
-pub mod export_fusion;
-pub mod export_gyro;
 pub mod log;
 pub mod positions_file;
 pub mod table;

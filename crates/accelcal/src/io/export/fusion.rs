@@ -10,7 +10,7 @@
 //! row), which initialise Fusion's `FusionMatrix` and `FusionVector` as well as plain float
 //! arrays.
 
-use super::export::{Export, k2_warning};
+use super::{Export, k2_warning};
 use crate::calibration::Calibration;
 use crate::error::Result;
 use std::fmt::Write;
@@ -23,7 +23,7 @@ fn lit(v: f64) -> String {
 /// The Fusion calibration header of `cal`.
 pub fn to_fusion(cal: &Calibration) -> Result<Export> {
     let c = &cal.coefficients;
-    let (e_inv, m_inv) = super::export::inverses(cal)?;
+    let (e_inv, m_inv) = super::inverses(cal)?;
     let sensitivity = c.k().map(|k| 1.0 / k);
     let offset = c.k().component_mul(&c.a0());
     let warnings = k2_warning(cal, "Fusion", |n| m_inv * (n - offset))

@@ -1,14 +1,7 @@
-//! Exports of a calibration as autopilot parameter files: PX4 and ArduPilot.
+//! What the autopilot exports share: PX4 ([`super::px4`]) and ArduPilot ([`super::ardupilot`]).
 //!
 //! Both autopilots correct an accelerometer per axis, on readings their drivers already give
-//! in m/s²:
-//! * PX4 (`calibration::Accelerometer::Correct`): a = R·((raw − off) ⊙ scale), R the
-//!   sensor's rotation to the body frame, parameters `CAL_ACC0_XOFF…ZOFF` (m/s²) and
-//!   `CAL_ACC0_XSCALE…ZSCALE`; parameter file in QGroundControl's tab-separated
-//!   `Vehicle-Id Component-Id Name Value Type` format (type 9: 32-bit float).
-//! * ArduPilot (`AP_InertialSensor_Backend::_rotate_and_correct_accel`): raw rotated by the
-//!   sensor orientation, then a = (raw − off) ⊙ scale, then the board rotation, parameters
-//!   `INS_ACCOFFS_X…Z` (m/s²) and `INS_ACCSCAL_X…Z`; parameter file as `NAME,VALUE` lines.
+//! in m/s²: a = (raw − off) ⊙ scale.
 //!
 //! accelcal's inverse is a = g·M⁻¹·(N − b) (+ K2 terms). The per-axis model keeps the
 //! diagonal D of g·M⁻¹ as the scale and b as the offset, so it drops the misalignment (the
@@ -16,7 +9,7 @@
 //! makes over all directions of a 1 g specific force. Raw units must be m/s² (or g, which the
 //! drivers convert with the standard 9.80665 m/s²): the parameters live in the driver's units.
 
-use super::export::{Export, worst_case_error_mg};
+use super::worst_case_error_mg;
 use crate::calibration::Calibration;
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
@@ -27,15 +20,15 @@ pub const STANDARD_G: f64 = 9.80665;
 
 /// Per-axis offset (m/s², in the driver's units) and scale of a calibration, and the warning
 /// for what they cannot hold.
-struct PerAxis {
-    offset: Vector3<f64>,
-    scale: Vector3<f64>,
-    warnings: Vec<String>,
+pub(crate) struct PerAxis {
+    pub offset: Vector3<f64>,
+    pub scale: Vector3<f64>,
+    pub warnings: Vec<String>,
 }
 
 impl PerAxis {
     /// One line per parameter, offsets first: `line(axis, "offset" | "scale", value)`.
-    fn write(&self, out: &mut String, line: impl Fn(&str, &str, String) -> String) {
+    pub fn write(&self, out: &mut String, line: impl Fn(&str, &str, String) -> String) {
         for (kind, v) in [("offset", &self.offset), ("scale", &self.scale)] {
             for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
                 let _ = writeln!(out, "{}", line(axis, kind, value(v[i])));
@@ -44,7 +37,8 @@ impl PerAxis {
     }
 }
 
-fn per_axis(cal: &Calibration, tool: &str, id_param: &str) -> Result<PerAxis> {
+/// The per-axis parts of `cal` for `tool`, whose device-id parameter is `id_param`.
+pub(crate) fn per_axis(cal: &Calibration, tool: &str, id_param: &str) -> Result<PerAxis> {
     let to_ms2 = match cal.output_unit.as_str() {
         "m/s^2" | "m/s2" | "m/s²" => 1.0,
         "g" => STANDARD_G,
@@ -57,7 +51,7 @@ fn per_axis(cal: &Calibration, tool: &str, id_param: &str) -> Result<PerAxis> {
         }
     };
     let c = &cal.coefficients;
-    let (_, m_inv) = super::export::inverses(cal)?;
+    let (_, m_inv) = super::inverses(cal)?;
     let bias = c.k().component_mul(&c.a0());
     let d = Matrix3::from_diagonal(&m_inv.diagonal());
     let error_mg = worst_case_error_mg(cal, |n| d * (n - bias));
@@ -95,7 +89,8 @@ fn value(v: f64) -> String {
     format!("{:.9}", v as f32)
 }
 
-fn header(cal: &Calibration, out: &mut String, model: &str) {
+/// The file's first comment lines: what was fitted, and `model`.
+pub(crate) fn header(cal: &Calibration, out: &mut String, model: &str) {
     let _ = writeln!(
         out,
         "# Accelerometer calibration exported by accelcal ({} fit of the {} model on {} \
@@ -103,49 +98,6 @@ fn header(cal: &Calibration, out: &mut String, model: &str) {
         cal.fit.method, cal.model, cal.fit.positions, cal.g_local
     );
     let _ = writeln!(out, "# Model: {model}");
-}
-
-/// The PX4 parameter file (QGroundControl format) of `cal`, for accelerometer instance 0.
-pub fn to_px4(cal: &Calibration) -> Result<Export> {
-    let p = per_axis(cal, "PX4", "CAL_ACC0_ID")?;
-    let mut out = String::from("# Onboard parameters for Vehicle 1\n#\n");
-    header(
-        cal,
-        &mut out,
-        "a = R * ((raw - CAL_ACC0_?OFF) .* CAL_ACC0_?SCALE), raw and offsets in m/s^2, in the \
-         sensor frame.",
-    );
-    out.push_str("# Set CAL_ACC0_ID to the device id of the sensor this calibration is for.\n#\n");
-    out.push_str("# Vehicle-Id Component-Id Name Value Type\n");
-    p.write(&mut out, |axis, kind, v| {
-        let name = if kind == "offset" { "OFF" } else { "SCALE" };
-        format!("1\t1\tCAL_ACC0_{axis}{name}\t{v}\t9")
-    });
-    Ok(Export {
-        text: out,
-        warnings: p.warnings,
-    })
-}
-
-/// The ArduPilot parameter file (`NAME,VALUE` lines) of `cal`, for the first IMU.
-pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
-    let p = per_axis(cal, "ArduPilot", "INS_ACC_ID")?;
-    let mut out = String::new();
-    header(
-        cal,
-        &mut out,
-        "a = (raw - INS_ACCOFFS_?) .* INS_ACCSCAL_?, raw (after the sensor orientation) and \
-         offsets in m/s^2.",
-    );
-    out.push_str("# INS_ACC_ID must be the device id of the sensor this calibration is for.\n");
-    p.write(&mut out, |axis, kind, v| {
-        let name = if kind == "offset" { "OFFS" } else { "SCAL" };
-        format!("INS_ACC{name}_{axis},{v}")
-    });
-    Ok(Export {
-        text: out,
-        warnings: p.warnings,
-    })
 }
 
 /// Parses `NAME<sep>VALUE` pairs out of a parameter file's text (for the tests: the values
@@ -168,9 +120,13 @@ fn parse_params(text: &str) -> std::collections::BTreeMap<String, f64> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::Export;
+    use super::super::{ardupilot::to_ardupilot, px4::to_px4};
     use super::*;
+    use crate::calibration::Calibration;
     use crate::calibration::{FitSummary, Units};
     use crate::coefficients::{COUNT, Coefficients, Model};
+    use crate::error::Result;
     use crate::model::Inverse;
 
     fn calibration(c: Coefficients, unit: &str) -> Calibration {

@@ -13,7 +13,7 @@
 //! that carries one is written by [`to_c_header_with`] as the twin
 //! `accelcal_apply_gyro(const double raw[3], double w[3])` (and `accelcal_apply_gyro_f`).
 
-use super::export::Export;
+use super::Export;
 use crate::calibration::Calibration;
 use crate::coefficients::NAMES;
 use crate::error::{Error, Result};
@@ -52,7 +52,7 @@ pub fn to_c_header(cal: &Calibration) -> Result<Export> {
 /// The C header of `cal`, with `gyro` written as the `accelcal_apply_gyro` twin when given.
 pub fn to_c_header_with(cal: &Calibration, gyro: Option<&LinearTwin>) -> Result<Export> {
     let c = &cal.coefficients;
-    let (_, m_inv) = super::export::inverses(cal)?;
+    let (_, m_inv) = super::inverses(cal)?;
     let bias = c.k().component_mul(&c.a0());
     let quad = m_inv * Matrix3::from_diagonal(&c.k2());
     let steps = if c.k2().iter().all(|&v| v == 0.0) {
