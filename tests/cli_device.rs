@@ -1,6 +1,6 @@
 //! Exports for firmware, compiled and run: the C header and the Fusion initialisers are built
-//! with the system C compiler (`cc -std=c99 -Wall -Wextra -Werror`), applied to 1 000 raw
-//! readings and compared with `accelcal apply` on the same readings.
+//! with gcc (`-std=c99 -Wall -Wextra -Werror -pedantic`), applied to raw readings and compared
+//! with `accelcal apply` on the same readings.
 
 use accelcal::calibration::{Calibration, FitSummary, Units};
 use accelcal::coefficients::{COUNT, Coefficients, Model, TABLE2};
@@ -46,13 +46,21 @@ fn readings(c: &Coefficients) -> Vec<Vector3<f64>> {
 
 /// Compiles `main.c` in `dir` (which includes the exported header) and runs it on `input`.
 fn compile_and_run(dir: &Path, input: &str) -> String {
-    let cc = Command::new("cc")
+    let cc = Command::new("gcc")
         .current_dir(dir)
         .args([
-            "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "main.c", "-o", "main",
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-O2",
+            "main.c",
+            "-o",
+            "main",
         ])
         .output()
-        .expect("a C compiler `cc` is on the PATH (apt-get install gcc)");
+        .expect("the C compiler gcc is on the PATH (apt-get install gcc)");
     assert!(
         cc.status.success(),
         "the exported header does not compile cleanly:\n{}",
@@ -63,14 +71,16 @@ fn compile_and_run(dir: &Path, input: &str) -> String {
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    use std::io::Write as _;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    // Fed from a thread: the program's output would fill the pipe while a large input is
+    // still being written.
+    let mut stdin = child.stdin.take().unwrap();
+    let input = input.to_string();
+    let feeder = std::thread::spawn(move || {
+        use std::io::Write as _;
+        stdin.write_all(input.as_bytes()).unwrap();
+    });
     let out = child.wait_with_output().unwrap();
+    feeder.join().unwrap();
     assert!(out.status.success());
     String::from_utf8(out.stdout).unwrap()
 }
@@ -166,56 +176,141 @@ fn c_header_compiles_and_matches_accelcal_apply() {
     }
 }
 
-const FUSION_MAIN: &str = r#"#include <stdio.h>
-#include "fusion.h"
-/* Fusion's documented inertial model, written from its formula:
-   calibrated = misalignment * ((uncalibrated - offset) .* sensitivity). */
-int main(void)
-{
-    static const float misalignment[9] = ACCELCAL_FUSION_ACCELEROMETER_MISALIGNMENT;
-    static const float sensitivity[3] = ACCELCAL_FUSION_ACCELEROMETER_SENSITIVITY;
-    static const float offset[3] = ACCELCAL_FUSION_ACCELEROMETER_OFFSET;
-    double raw[3];
-    while (scanf("%lf %lf %lf", &raw[0], &raw[1], &raw[2]) == 3) {
-        float scaled[3], out[3];
-        for (int i = 0; i < 3; ++i)
-            scaled[i] = ((float)raw[i] - offset[i]) * sensitivity[i];
-        for (int i = 0; i < 3; ++i)
-            out[i] = misalignment[3 * i] * scaled[0] + misalignment[3 * i + 1] * scaled[1]
-                     + misalignment[3 * i + 2] * scaled[2];
-        printf("%.9g %.9g %.9g\n", out[0], out[1], out[2]);
-    }
-    return 0;
+/// Fusion's API before v1.3.0 and from it on, declared here from Fusion's headers (the unions
+/// and the call's signature; the call's body is Fusion's documented formula, calibrated =
+/// misalignment·((uncalibrated − offset) ⊙ sensitivity)). `ARRAY` is the matrix union's
+/// array member; `CALL` the call's name.
+fn fusion_api(array: &str, call: &str) -> String {
+    format!(
+        r#"typedef union {{
+    float array[3];
+    struct {{ float x; float y; float z; }} axis;
+}} FusionVector;
+typedef union {{
+    float {array};
+    struct {{ float xx; float xy; float xz; float yx; float yy; float yz; float zx; float zy; float zz; }} element;
+}} FusionMatrix;
+static inline FusionVector {call}(const FusionVector uncalibrated, const FusionMatrix misalignment,
+                                  const FusionVector sensitivity, const FusionVector offset) {{
+    const FusionVector d = {{.axis = {{(uncalibrated.axis.x - offset.axis.x) * sensitivity.axis.x,
+                                    (uncalibrated.axis.y - offset.axis.y) * sensitivity.axis.y,
+                                    (uncalibrated.axis.z - offset.axis.z) * sensitivity.axis.z}}}};
+#define M misalignment.element
+    const FusionVector out = {{.axis = {{M.xx * d.axis.x + M.xy * d.axis.y + M.xz * d.axis.z,
+                                      M.yx * d.axis.x + M.yy * d.axis.y + M.yz * d.axis.z,
+                                      M.zx * d.axis.x + M.zy * d.axis.y + M.zz * d.axis.z}}}};
+#undef M
+    return out;
+}}
+"#
+    )
 }
-"#;
 
-/// Fusion's formula on the exported initialisers gives accelcal's calibrated reading in g (to
-/// float precision) for a linear calibration with a full misalignment; K2 is warned about.
+/// The program that calibrates each raw row (ax ay az wx wy wz) with the header's
+/// initialisers through Fusion's call `call`.
+fn fusion_main(call: &str) -> String {
+    format!(
+        r#"#include <stdio.h>
+#include "fusion_api.h"
+#include "fusion.h"
+int main(void)
+{{
+    const FusionMatrix am = ACCELCAL_FUSION_ACCELEROMETER_MISALIGNMENT;
+    const FusionVector as = ACCELCAL_FUSION_ACCELEROMETER_SENSITIVITY;
+    const FusionVector ao = ACCELCAL_FUSION_ACCELEROMETER_OFFSET;
+    const FusionMatrix gm = ACCELCAL_FUSION_GYROSCOPE_MISALIGNMENT;
+    const FusionVector gs = ACCELCAL_FUSION_GYROSCOPE_SENSITIVITY;
+    const FusionVector go = ACCELCAL_FUSION_GYROSCOPE_OFFSET;
+    double r[6];
+    while (scanf("%lf %lf %lf %lf %lf %lf", &r[0], &r[1], &r[2], &r[3], &r[4], &r[5]) == 6) {{
+        FusionVector a = {{.axis = {{(float)r[0], (float)r[1], (float)r[2]}}}};
+        FusionVector w = {{.axis = {{(float)r[3], (float)r[4], (float)r[5]}}}};
+        a = {call}(a, am, as, ao);
+        w = {call}(w, gm, gs, go);
+        printf("%.9g %.9g %.9g %.9g %.9g %.9g\n", a.axis.x, a.axis.y, a.axis.z, w.axis.x,
+               w.axis.y, w.axis.z);
+    }}
+    return 0;
+}}
+"#
+    )
+}
+
+/// The Fusion header of imu0 (accelerometer in g, gyroscope in deg/s) compiles with
+/// `gcc -std=c99 -Wall -Wextra -Werror -pedantic` against Fusion's API before v1.3.0
+/// (`FusionCalibrationInertial`, a 3×3 matrix array) and after it (`FusionModelInertial`, a
+/// 9-float array), and both give `accelcal apply`'s readings of all 15 969 rows to float
+/// precision; K2 is warned about.
 #[test]
-fn fusion_initialisers_compile_and_match_accelcal_apply() {
+fn fusion_header_compiles_against_both_apis_and_matches_accelcal_apply() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut linear = TABLE2;
-    linear.0[12..].fill(0.0);
-    write_calibration(d, "cal.json", linear, Model::Linear12);
-    let raw = readings(&linear);
-    let plain = write_readings(d, &raw);
+    let o = common::calibrate_imu0(d, &["--out", "cal.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     let o = accelcal(
         d,
         &["export", "cal.json", "--to", "fusion", "--out", "fusion.h"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
-    std::fs::write(d.join("main.c"), FUSION_MAIN).unwrap();
-    let out = compile_and_run(d, &plain);
-    let want = applied(d, "cal.json");
-    let mut worst = 0.0_f64;
-    for (line, w) in out.lines().zip(&want) {
-        let v: Vec<f64> = line.split(' ').map(|c| c.parse().unwrap()).collect();
-        worst = worst.max(relative(&(Vector3::new(v[0], v[1], v[2]) * G), w));
+    let header = std::fs::read_to_string(d.join("fusion.h")).unwrap();
+    assert!(header.contains("FusionModelInertial") && header.contains("FusionCalibrationInertial"));
+    let o = accelcal(
+        d,
+        &[
+            "apply",
+            "cal.json",
+            common::IMU0,
+            "--rate",
+            "100",
+            "--out",
+            "applied.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let applied = std::fs::read_to_string(d.join("applied.csv")).unwrap();
+    let mut lines = applied.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cols: Vec<usize> = ["ax", "ay", "az", "wx", "wy", "wz"]
+        .iter()
+        .map(|n| names.iter().position(|h| h == n).unwrap())
+        .collect();
+    let want: Vec<Vec<f64>> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            cols.iter().map(|&c| v[c]).collect()
+        })
+        .collect();
+    let raw = std::fs::read_to_string(common::IMU0).unwrap();
+    for (array, call) in [
+        ("array[3][3]", "FusionCalibrationInertial"),
+        ("array[9]", "FusionModelInertial"),
+    ] {
+        std::fs::write(d.join("fusion_api.h"), fusion_api(array, call)).unwrap();
+        std::fs::write(d.join("main.c"), fusion_main(call)).unwrap();
+        let out = compile_and_run(d, &raw);
+        let (mut worst_a, mut worst_w, mut rows) = (0.0_f64, 0.0_f64, 0);
+        for (line, w) in out.lines().zip(&want) {
+            let v: Vec<f64> = line.split(' ').map(|c| c.parse().unwrap()).collect();
+            let a = Vector3::new(v[0], v[1], v[2]) * 9.81;
+            let rate = Vector3::new(v[3], v[4], v[5]).map(f64::to_radians);
+            let (want_a, want_w) = (
+                Vector3::new(w[0], w[1], w[2]),
+                Vector3::new(w[3], w[4], w[5]),
+            );
+            worst_a = worst_a.max(relative(&a, &want_a));
+            // At rest the rate is near zero: its float error is relative to the raw rates
+            // (about 0.03 rad/s), so compare with that floor.
+            worst_w = worst_w.max((rate - want_w).norm() / want_w.norm().max(0.03));
+            rows += 1;
+        }
+        assert_eq!(rows, 15969, "{call}");
+        eprintln!(
+            "{call}: largest relative error over 15 969 rows: accelerometer {worst_a:.2e}, gyroscope {worst_w:.2e}"
+        );
+        assert!(worst_a < 1e-6, "{call}: accelerometer {worst_a:e}");
+        assert!(worst_w < 1e-5, "{call}: gyroscope {worst_w:e}");
     }
-    eprintln!("fusion: largest relative error over 1 000 readings (float): {worst:.2e}");
-    assert!(worst < 1e-5, "{worst:e}");
 
     write_calibration(d, "k2.json", TABLE2, Model::Paper15);
     let o = accelcal(d, &["export", "k2.json", "--to", "fusion"]);

@@ -5,16 +5,14 @@ N_i = K_i ((E A)_i + A0_i) + K2_i A_i^2, independently of the Rust code.
 """
 
 import json
-import os
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import accelcal
+from commands import REPO, accelcal_bin
 
-REPO = Path(__file__).resolve().parents[2]
 RATE = 100.0
 G = 9.80655
 
@@ -25,19 +23,6 @@ TRUTH = {
     "A0x": 0.012, "A0y": -0.008, "A0z": 0.02,
     "Exz": 0.003, "Exy": -0.002, "Eyx": 0.004,
 }
-
-
-def accelcal_bin():
-    """The command built by `cargo test` / `cargo build` (CI sets ACCELCAL_BIN)."""
-    env = os.environ.get("ACCELCAL_BIN")
-    candidates = [Path(env)] if env else [
-        REPO / "target" / "release" / "accelcal",
-        REPO / "target" / "debug" / "accelcal",
-    ]
-    for c in candidates:
-        if c.is_file():
-            return str(c)
-    pytest.skip("the accelcal command is not built (cargo build) and ACCELCAL_BIN is unset")
 
 
 def forward(a_g):

@@ -1,12 +1,12 @@
-//! The gyroscope's part of `calibrate`, `apply` and `export` (issue 12): options, the second
-//! gyroscope file, the fit after the accelerometer's, its summary, plot and exports.
+//! The gyroscope's part of `calibrate` and `apply` (issue 12): options, the second gyroscope
+//! file, the fit after the accelerometer's, its summary and plot.
 
-use crate::output::{usage, warn, write_file};
+use crate::output::{warn, write_file};
 use crate::plot::{Chart, Mark, Series, render_svg};
 use accelcal::Model;
 use accelcal::detect::LogCalibration;
 use accelcal::gyro::ferraris::{TurnAxes, calibrate_ferraris};
-use accelcal::gyro::{GyroCalibration, GyroOptions, GyroOutcome, calibrate_gyro_after};
+use accelcal::gyro::{GyroOptions, GyroOutcome, calibrate_gyro_after};
 use accelcal::io::log::{Log, LogFormat, read_log};
 use accelcal::model::Inverse;
 use nalgebra::Vector3;
@@ -217,51 +217,4 @@ pub fn apply(calibration: &Path, log: &Log) -> anyhow::Result<Option<Vec<Vector3
         .calibrate(raw)
         .map(Some)
         .ok_or_else(|| anyhow::anyhow!("the gyroscope's calibration is singular"))
-}
-
-/// `export --gyro-out FILE` (imu_tk) or the gyroscope block appended to Kalibr's YAML: the
-/// text to append to the accelerometer's export of target `to`, if any. The other targets
-/// hold the accelerometer only.
-pub fn export(
-    calibration: &Path,
-    cal: &accelcal::Calibration,
-    to: &str,
-    gyro_out: Option<&Path>,
-    force: bool,
-) -> anyhow::Result<String> {
-    if gyro_out.is_some() && to != "imutk" {
-        return usage(format!(
-            "--gyro-out is for --to imutk (Kalibr's YAML holds both sensors; --to {to} writes \
-             the accelerometer only)"
-        ));
-    }
-    let gyro: Option<GyroCalibration> =
-        accelcal::io::calibration_file::read_gyroscope(calibration)?;
-    let Some(g) = gyro else {
-        if gyro_out.is_some() {
-            return usage(format!(
-                "{}: the calibration has no gyroscope to write with --gyro-out",
-                calibration.display()
-            ));
-        }
-        return Ok(String::new());
-    };
-    match (to, gyro_out) {
-        ("kalibr", _) => {
-            let e = accelcal::io::export::kalibr::gyro_to_kalibr(cal, &g)?;
-            e.warnings.iter().for_each(|w| warn(w));
-            Ok(e.text)
-        }
-        ("imutk", Some(path)) => {
-            let e = accelcal::io::export::imutk::gyro_to_imutk(&g)?;
-            write_file(path, &e.text, force)?;
-            eprintln!("accelcal: gyroscope exported to {}", path.display());
-            Ok(String::new())
-        }
-        ("imutk", None) => {
-            warn("the calibration has a gyroscope: give --gyro-out FILE to export it for imu_tk");
-            Ok(String::new())
-        }
-        _ => Ok(String::new()),
-    }
 }

@@ -1,15 +1,56 @@
 //! ArduPilot (`AP_InertialSensor_Backend::_rotate_and_correct_accel`): raw rotated by the
 //! sensor orientation, then a = (raw − off) ⊙ scale, then the board rotation, parameters
-//! `INS_ACCOFFS_X…Z` (m/s²) and `INS_ACCSCAL_X…Z`; parameter file as `NAME,VALUE` lines.
+//! `INS_ACCOFFS_X…Z` (m/s², documented range ±3.5) and `INS_ACCSCAL_X…Z` (0.8 to 1.2); the
+//! gyroscope ω = raw − off with `INS_GYROFFS_X…Z` (rad/s), which ArduPilot measures again at
+//! every boot unless `INS_GYR_CAL` is 0. Parameter file as `NAME,VALUE` lines (what Mission
+//! Planner and MAVProxy load).
 
-use super::Export;
-use super::autopilot::{header, per_axis};
+use super::autopilot::{header, per_axis, value};
+use super::{Export, Options};
 use crate::calibration::Calibration;
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::gyro::GyroCalibration;
+use std::fmt::Write;
 
-/// The ArduPilot parameter file (`NAME,VALUE` lines) of `cal`, for the first IMU.
-pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
-    let p = per_axis(cal, "ArduPilot", "INS_ACC_ID")?;
+/// ArduPilot's documented range of `INS_ACCOFFS_*` (m/s²), which its own calibrator keeps to.
+pub const OFFSET_RANGE: (f64, f64) = (-3.5, 3.5);
+/// ArduPilot's documented range of `INS_ACCSCAL_*`.
+pub const SCALE_RANGE: (f64, f64) = (0.8, 1.2);
+
+/// The ArduPilot parameter file (`NAME,VALUE` lines) of `cal` and `gyro`, for the first IMU.
+/// Values outside ArduPilot's documented ranges are refused unless `options.force`.
+pub fn to_ardupilot(
+    cal: &Calibration,
+    gyro: Option<&GyroCalibration>,
+    options: &Options,
+) -> Result<Export> {
+    let mut p = per_axis(cal, gyro, "ArduPilot")?;
+    let mut outside = Vec::new();
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        for (name, v, (lo, hi), unit) in [
+            ("INS_ACCOFFS", p.offset[i], OFFSET_RANGE, " m/s²"),
+            ("INS_ACCSCAL", p.scale[i], SCALE_RANGE, ""),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                outside.push(format!(
+                    "{name}_{axis} = {v:.4}{unit} is outside ArduPilot's documented range {lo} \
+                     to {hi}{unit}"
+                ));
+            }
+        }
+    }
+    if !outside.is_empty() {
+        let what = outside.join("; ");
+        if !options.force {
+            return Err(Error::Data(format!(
+                "{what}: ArduPilot's own calibration never writes such values, so this \
+                 calibration is implausible for it (check the unit, the sensor orientation and \
+                 the fit); give --force to write it anyway"
+            )));
+        }
+        p.warnings
+            .push(format!("{what} (written because of --force)"));
+    }
     let mut out = String::new();
     header(
         cal,
@@ -17,13 +58,96 @@ pub fn to_ardupilot(cal: &Calibration) -> Result<Export> {
         "a = (raw - INS_ACCOFFS_?) .* INS_ACCSCAL_?, raw (after the sensor orientation) and \
          offsets in m/s^2.",
     );
-    out.push_str("# INS_ACC_ID must be the device id of the sensor this calibration is for.\n");
-    p.write(&mut out, |axis, kind, v| {
-        let name = if kind == "offset" { "OFFS" } else { "SCAL" };
-        format!("INS_ACC{name}_{axis},{v}")
-    });
+    if p.gyro_offset.is_some() {
+        out.push_str(
+            "# Gyroscope: w = raw - INS_GYROFFS_?, rad/s; ArduPilot measures these again at \
+             every boot unless INS_GYR_CAL = 0.\n",
+        );
+    }
+    out.push_str(
+        "# ArduPilot applies them only while INS_ACC_ID is the id of the sensor they were made \
+         for, and arms only when every\n# IMU of the board is calibrated: see docs/device.md.\n",
+    );
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "INS_ACCOFFS_{axis},{}", value(p.offset[i]));
+    }
+    for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+        let _ = writeln!(out, "INS_ACCSCAL_{axis},{}", value(p.scale[i]));
+    }
+    if let Some(offset) = p.gyro_offset {
+        for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+            let _ = writeln!(out, "INS_GYROFFS_{axis},{}", value(offset[i]));
+        }
+    }
+    p.warnings.push(
+        "ArduPilot applies this calibration only to the sensor whose device id INS_ACC_ID it \
+         holds, and arms only when every IMU of the board is calibrated: load the file over \
+         the vehicle's own parameters (which hold INS_ACC_ID) and calibrate the other IMUs too"
+            .into(),
+    );
     Ok(Export {
         text: out,
+        gyro_text: None,
         warnings: p.warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::autopilot::parse_params;
+    use super::super::autopilot::tests::sample;
+    use super::super::testing::{calibration, gyro};
+    use super::*;
+    use crate::model::Inverse;
+    use nalgebra::Vector3;
+
+    /// ArduPilot's formula on the loaded parameters gives accelcal's calibrated reading to
+    /// float precision, and the gyroscope's offsets are b in rad/s.
+    #[test]
+    fn ardupilot_file_reproduces_accelcal_with_both_sensors() {
+        let cal = calibration(sample(false), "m/s^2");
+        let g = gyro("rad/s", 1.0);
+        let e = to_ardupilot(&cal, Some(&g), &Options::default()).unwrap();
+        let p = parse_params(&e.text);
+        let get = |name: &str| {
+            Vector3::new(
+                p[&format!("{name}_X")],
+                p[&format!("{name}_Y")],
+                p[&format!("{name}_Z")],
+            )
+        };
+        let (o, s) = (get("INS_ACCOFFS"), get("INS_ACCSCAL"));
+        let inv = Inverse::new(&cal.coefficients).unwrap();
+        for raw in [Vector3::new(9.9, 0.1, -0.3), Vector3::new(0.3, 5.0, -8.1)] {
+            let ours = inv.apply(&raw).unwrap() * 9.81;
+            let theirs = (raw - o).component_mul(&s);
+            assert!((ours - theirs).amax() < 1e-5, "{ours} vs {theirs}");
+        }
+        assert!((get("INS_GYROFFS") - g.model.bias).amax() < 1e-8);
+    }
+
+    /// The issue's case: an offset of 6.54 m/s² and a scale of 0.75 are refused, naming
+    /// each parameter, its value and the limit; --force writes them with a warning.
+    #[test]
+    fn values_outside_the_documented_ranges_are_refused_without_force() {
+        let mut c = sample(false);
+        c.0[0] = 9.81 / 0.75;
+        c.0[3] = 6.54 / c.0[0];
+        let cal = calibration(c, "m/s^2");
+        let e = to_ardupilot(&cal, None, &Options::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("INS_ACCOFFS_X = 6.5400 m/s² is outside"), "{e}");
+        assert!(e.contains("-3.5 to 3.5 m/s²"), "{e}");
+        assert!(e.contains("INS_ACCSCAL_X = 0.7500 is outside"), "{e}");
+        assert!(e.contains("0.8 to 1.2") && e.contains("--force"), "{e}");
+        assert!(!e.contains("_Y"), "{e}");
+        let forced = Options {
+            force: true,
+            ..Options::default()
+        };
+        let ok = to_ardupilot(&cal, None, &forced).unwrap();
+        assert!((parse_params(&ok.text)["INS_ACCOFFS_X"] - 6.54).abs() < 1e-6);
+        assert!(ok.warnings.iter().any(|w| w.contains("because of --force")));
+    }
 }

@@ -9,14 +9,15 @@
 //! steps Â ← M⁻¹·(N − b) − M⁻¹·diag(K2)·Â². The number of steps is chosen here so that the
 //! result is converged to 1e-15 g for every reading up to 16 g.
 //!
-//! Hook for a gyroscope: [`LinearTwin`] is a linear map w = G·(raw − bias); a calibration
-//! that carries one is written by [`to_c_header_with`] as the twin
+//! The gyroscope: [`LinearTwin`] is a linear map w = G·(raw − bias); [`to_c_header`] writes a
+//! calibration's gyroscope (ω in rad/s) through [`to_c_header_with`] as the twin
 //! `accelcal_apply_gyro(const double raw[3], double w[3])` (and `accelcal_apply_gyro_f`).
 
-use super::Export;
+use super::{Export, plain};
 use crate::calibration::Calibration;
 use crate::coefficients::NAMES;
 use crate::error::{Error, Result};
+use crate::gyro::GyroCalibration;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write;
 
@@ -44,9 +45,23 @@ pub struct LinearTwin {
     pub bias: Vector3<f64>,
 }
 
-/// The C header of `cal` (accelerometer only).
-pub fn to_c_header(cal: &Calibration) -> Result<Export> {
-    to_c_header_with(cal, None)
+/// The C header of `cal`, with the gyroscope `gyro` (ω in rad/s) as the
+/// `accelcal_apply_gyro` twin when given.
+pub fn to_c_header(cal: &Calibration, gyro: Option<&GyroCalibration>) -> Result<Export> {
+    let twin = match gyro {
+        None => None,
+        Some(g) => Some(LinearTwin {
+            name: "accelcal_apply_gyro".into(),
+            prefix: "ACCELCAL_GYRO".into(),
+            output: "angular rate in rad/s".into(),
+            matrix: g
+                .model
+                .inverse_matrix()
+                .ok_or_else(|| Error::Data("the gyroscope's calibration is singular".into()))?,
+            bias: g.model.bias,
+        }),
+    };
+    to_c_header_with(cal, twin.as_ref())
 }
 
 /// The C header of `cal`, with `gyro` written as the `accelcal_apply_gyro` twin when given.
@@ -73,17 +88,17 @@ pub fn to_c_header_with(cal: &Calibration, gyro: Option<&LinearTwin>) -> Result<
          \x20* steps A <- Minv*(N - b) - Q*A.^2 with Q = Minv*diag(K2), converged to 1e-15 g for\n\
          \x20* readings up to {C_RANGE_G} g. accelcal_apply_f() is the same in float.\n\
          \x20*/",
-        cal.fit.method,
+        plain(&cal.fit.method),
         cal.model,
         cal.fit.positions,
         cal.g_local,
-        unit = cal.output_unit,
+        unit = plain(&cal.output_unit),
     );
     out.push_str("#ifndef ACCELCAL_CALIBRATION_H\n#define ACCELCAL_CALIBRATION_H\n\n");
     let _ = writeln!(
         out,
         "/* The 15 coefficients as fitted (K: {u}/g, A0: g, E: rad, K2: {u}/g^2). */",
-        u = cal.output_unit
+        u = plain(&cal.output_unit)
     );
     for (k, name) in NAMES.iter().enumerate() {
         let _ = writeln!(
@@ -129,6 +144,7 @@ pub fn to_c_header_with(cal: &Calibration, gyro: Option<&LinearTwin>) -> Result<
     out.push_str("\n#endif /* ACCELCAL_CALIBRATION_H */\n");
     Ok(Export {
         text: out,
+        gyro_text: None,
         warnings: Vec::new(),
     })
 }

@@ -17,14 +17,16 @@ use crate::gyro::GyroCalibration;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write;
 
-/// The imu_tk `.calib` file of `cal` (calibrated output in m/s² with the calibration's g).
-pub fn to_imutk(cal: &Calibration) -> Result<Export> {
+/// The imu_tk `.calib` file of `cal` (calibrated output in m/s² with the calibration's g),
+/// and the `gyro.calib` of `gyro` as [`Export::gyro_text`] when given.
+pub fn to_imutk(cal: &Calibration, gyro: Option<&GyroCalibration>) -> Result<Export> {
     let (e_inv, b, warnings) = linear_parts(cal, "imu_tk")?;
     let d = e_inv.diagonal();
     let t = e_inv * Matrix3::from_diagonal(&d.map(|v| 1.0 / v));
     let s = d.component_mul(&cal.coefficients.k().map(|k| cal.g_local / k));
     Ok(Export {
         text: imutk_layout(&t, &s, &b),
+        gyro_text: gyro.map(gyro_to_imutk).transpose()?,
         warnings,
     })
 }
@@ -54,16 +56,13 @@ fn row(out: &mut String, values: &[f64]) {
     let _ = writeln!(out, "{}", cells.join(" "));
 }
 
-/// The imu_tk `gyro.calib` text of `g` (ω in rad/s when the raw unit is; see the module).
-pub fn gyro_to_imutk(g: &GyroCalibration) -> Result<Export> {
+/// The imu_tk `gyro.calib` text of `g` (ω in rad/s; see the module).
+pub fn gyro_to_imutk(g: &GyroCalibration) -> Result<String> {
     let e_inv = super::gyro_inverse(g)?;
     let d = e_inv.diagonal();
     let t = e_inv * Matrix3::from_diagonal(&d.map(|v| 1.0 / v));
     let s = d.component_div(&g.model.scale);
-    Ok(Export {
-        text: imutk_layout(&t, &s, &g.model.bias),
-        warnings: Vec::new(),
-    })
+    Ok(imutk_layout(&t, &s, &g.model.bias))
 }
 
 #[cfg(test)]
@@ -78,7 +77,7 @@ mod tests {
     fn imutk_file_reproduces_accelcals_calibrated_reading() {
         for full in [false, true] {
             let cal = calibration(sample(full), "m/s^2");
-            let export = to_imutk(&cal).unwrap();
+            let export = to_imutk(&cal, None).unwrap();
             assert!(export.warnings.is_empty());
             let v = numbers(&export.text);
             assert_eq!(v.len(), 21);
@@ -104,7 +103,7 @@ mod tests {
     fn quadratic_terms_are_dropped_with_a_warning() {
         let mut c = sample(false);
         c.0[12] = 1e-3;
-        let export = to_imutk(&calibration(c, "m/s^2")).unwrap();
+        let export = to_imutk(&calibration(c, "m/s^2"), None).unwrap();
         assert_eq!(export.warnings.len(), 1, "{:?}", export.warnings);
         assert!(export.warnings[0].contains(" mg "), "{:?}", export.warnings);
     }
@@ -113,7 +112,7 @@ mod tests {
     #[test]
     fn imutk_gyro_file_reproduces_accelcals_rate() {
         let g = gyro("rad/s", 1.0);
-        let v = numbers(&gyro_to_imutk(&g).unwrap().text);
+        let v = numbers(&gyro_to_imutk(&g).unwrap());
         assert_eq!(v.len(), 21);
         let t = Matrix3::from_row_slice(&v[0..9]);
         let k = Matrix3::from_row_slice(&v[9..18]);

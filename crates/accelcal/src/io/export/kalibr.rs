@@ -10,7 +10,7 @@
 //! diag(K)·E·Qᵀ gives M_g and C_gyro_i. Kalibr's g-sensitivity A is not estimated by
 //! accelcal and written as zero; the bias is a prior, as for the accelerometer.
 
-use super::{Export, linear_parts};
+use super::{Export, linear_parts, plain};
 use crate::calibration::Calibration;
 use crate::error::Result;
 use crate::gyro::{GyroCalibration, unit_scale};
@@ -31,29 +31,43 @@ pub(crate) fn kalibr_frame(cal: &Calibration) -> (Matrix3<f64>, Matrix3<f64>) {
     lq(&(cal.coefficients.linear_matrix() / cal.g_local))
 }
 
-/// The Kalibr `scale-misalignment` YAML of `cal`.
-pub fn to_kalibr(cal: &Calibration) -> Result<Export> {
+/// The Kalibr `scale-misalignment` YAML of `cal`, with the `gyroscopes` block of `gyro` when
+/// given.
+pub fn to_kalibr(cal: &Calibration, gyro: Option<&GyroCalibration>) -> Result<Export> {
     let (_, b, mut warnings) = linear_parts(cal, "Kalibr")?;
-    let unit = cal.output_unit.as_str();
-    if !matches!(unit, "m/s^2" | "m/s2" | "m/s²") {
-        warnings.push(format!(
-            "Kalibr expects raw accelerations in m/s²; this sensor's unit is '{unit}', so M is \
-             in {unit} per m/s²"
-        ));
-    }
-    let (l, q) = kalibr_frame(cal);
-    let angle = Rotation3::from_matrix_unchecked(q).angle();
+    let unit = plain(&cal.output_unit);
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "# Kalibr scale-misalignment accelerometer intrinsics, exported by accelcal \
-         ({} fit of {}, g = {} m/s^2).",
-        cal.fit.method, cal.model, cal.g_local
+        "# Kalibr scale-misalignment IMU intrinsics, exported by accelcal ({} fit of {}, g = {} \
+         m/s^2).",
+        plain(&cal.fit.method),
+        cal.model,
+        cal.g_local
+    );
+    out.push_str(
+        "# This file has the shape of the IMU block Kalibr writes after a camera-IMU calibration \
+         with\n# --imu-models scale-misalignment (Kalibr reads no intrinsics from its input imu \
+         yaml): use it\n# to compare with Kalibr's estimate, or to correct readings with Kalibr's \
+         model below.\n",
     );
     let _ = writeln!(
         out,
-        "# Model: a_meas = M * a + b, a in m/s^2 in Kalibr's IMU frame, M lower-triangular."
+        "# Model: a_meas = M * a + b, a in m/s^2 in Kalibr's IMU frame, M lower-triangular;\n\
+         # a_imu = accelcal_q * a_accelcal (accelcal's calibrated frame, a rotation gravity \
+         cannot see)."
     );
+    if !is_ms2(&cal.output_unit) {
+        let w = format!(
+            "Kalibr expects raw accelerations in m/s²; this sensor's unit is '{unit}', so M is \
+             in {unit} per m/s² and b in {unit}: calibrate a log in m/s² for a file Kalibr's \
+             users can compare"
+        );
+        let _ = writeln!(out, "# Warning: {}", w.replace('²', "^2"));
+        warnings.push(w);
+    }
+    let (l, q) = kalibr_frame(cal);
+    let angle = Rotation3::from_matrix_unchecked(q).angle();
     let _ = writeln!(
         out,
         "# Kalibr's IMU frame is accelcal's calibrated frame rotated by {:.3} arcsec.",
@@ -67,90 +81,145 @@ pub fn to_kalibr(cal: &Calibration) -> Result<Export> {
     let _ = writeln!(out, "  model: scale-misalignment");
     let _ = writeln!(out, "  accelerometers:");
     yaml_matrix(&mut out, "M", &l);
+    yaml_matrix(&mut out, "accelcal_q", &q);
     yaml_vector(&mut out, "accelcal_bias", &b);
+    if let Some(g) = gyro {
+        let (text, gyro_warnings) = gyro_block(&q, g)?;
+        out.push_str(&text);
+        warnings.extend(gyro_warnings);
+    }
     Ok(Export {
         text: out,
+        gyro_text: None,
         warnings,
     })
 }
 
+/// True for the spellings of m/s² that a calibration's unit may have.
+pub(crate) fn is_ms2(unit: &str) -> bool {
+    matches!(unit, "m/s^2" | "m/s2" | "m/s²")
+}
+
+/// A YAML 1.1 float that reads back as exactly `v`: the shortest round-trip digits in
+/// exponent form, with a decimal point and a signed exponent (`1.0e+0`, `-2.5e-3`), which
+/// every YAML 1.1 reader (PyYAML included) takes as a float and not as text or an integer.
+pub(crate) fn yaml_float(v: f64) -> String {
+    let s = format!("{v:e}");
+    let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+    let mantissa = if mantissa.contains('.') {
+        mantissa.to_string()
+    } else {
+        format!("{mantissa}.0")
+    };
+    let sign = if exponent.starts_with('-') { "" } else { "+" };
+    format!("{mantissa}e{sign}{exponent}")
+}
+
 /// `    NAME:` and the three rows of `m` as YAML lists, at Kalibr's indentation.
-pub(crate) fn yaml_matrix(out: &mut String, name: &str, m: &Matrix3<f64>) {
+fn yaml_matrix(out: &mut String, name: &str, m: &Matrix3<f64>) {
     let _ = writeln!(out, "    {name}:");
     for r in 0..3 {
-        let _ = writeln!(
-            out,
-            "    - [{:.17e}, {:.17e}, {:.17e}]",
-            m[(r, 0)],
-            m[(r, 1)],
-            m[(r, 2)]
-        );
+        let cells: Vec<String> = (0..3).map(|c| yaml_float(m[(r, c)])).collect();
+        let _ = writeln!(out, "    - [{}]", cells.join(", "));
     }
 }
 
 /// `  NAME: [x, y, z]`.
-pub(crate) fn yaml_vector(out: &mut String, name: &str, v: &Vector3<f64>) {
-    let _ = writeln!(out, "  {name}: [{:.17e}, {:.17e}, {:.17e}]", v.x, v.y, v.z);
+fn yaml_vector(out: &mut String, name: &str, v: &Vector3<f64>) {
+    let cells: Vec<String> = v.iter().map(|&x| yaml_float(x)).collect();
+    let _ = writeln!(out, "  {name}: [{}]", cells.join(", "));
 }
 
-/// The `gyroscopes` block of Kalibr's YAML for `g`, in the IMU frame of `cal`'s export.
-pub fn gyro_to_kalibr(cal: &Calibration, g: &GyroCalibration) -> Result<Export> {
+/// The `gyroscopes` block of Kalibr's YAML for `g`, in the IMU frame that `q` rotates
+/// accelcal's calibrated frame to, and its warnings.
+fn gyro_block(q: &Matrix3<f64>, g: &GyroCalibration) -> Result<(String, Vec<String>)> {
     super::gyro_inverse(g)?;
     let mut warnings = Vec::new();
+    let unit = plain(&g.unit);
+    let mut out = String::new();
     // Raw units per rad/s of the unit: Kalibr's raw rate is in rad/s.
     let per_rad = match unit_scale(&g.unit) {
         Some(s) => s,
         None => {
-            warnings.push(format!(
-                "Kalibr expects raw rates in rad/s; this gyroscope's unit is '{}', so M_g is \
-                 in {} per rad/s",
-                g.unit, g.unit
-            ));
+            let w = format!(
+                "Kalibr expects raw rates in rad/s; this gyroscope's unit is '{unit}', so M_g is \
+                 in {unit} per rad/s"
+            );
+            let _ = writeln!(out, "  # Warning: {w}");
+            warnings.push(w);
             1.0
         }
     };
-    let (_, q) = kalibr_frame(cal);
     let m = Matrix3::from_diagonal(&g.model.scale) * g.model.misalignment * q.transpose() / per_rad;
     let (l, c) = lq(&m);
     let b = g.model.bias / per_rad;
-    let mut out = String::new();
     let _ = writeln!(
         out,
         "  # gyroscope ({} fit, {} pairs): w_meas = M * C_gyro_i * w + b, rad/s; A (g-sensitivity) \
          not estimated by accelcal.",
-        g.fit.method, g.fit.pairs
+        plain(&g.fit.method),
+        g.fit.pairs
     );
     let _ = writeln!(out, "  gyroscopes:");
     for (name, mat) in [("M", &l), ("A", &Matrix3::zeros()), ("C_gyro_i", &c)] {
         yaml_matrix(&mut out, name, mat);
     }
     yaml_vector(&mut out, "accelcal_gyro_bias", &b);
-    Ok(Export {
-        text: out,
-        warnings,
-    })
+    Ok((out, warnings))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::{calibration, gyro, numbers, sample};
+    use super::super::testing::{calibration, gyro, sample, yaml_numbers};
     use super::*;
+    use crate::model::Inverse;
 
-    /// Kalibr's M must be lower-triangular and reproduce the raw reading of a calibrated
-    /// acceleration up to the rotation the file states (|M_k·a'| vs |M·a| with a' = Q·a).
+    /// Kalibr's M is lower-triangular, and its model with the file's b and accelcal_q gives
+    /// accelcal's own calibrated reading: M⁻¹·(raw − b) = accelcal_q·a.
     #[test]
-    fn kalibr_matrix_is_lower_triangular_and_equivalent_up_to_a_rotation() {
+    fn kalibr_model_on_the_file_reproduces_accelcals_reading() {
         let cal = calibration(sample(false), "m/s^2");
-        let export = to_kalibr(&cal).unwrap();
-        let v = numbers(&export.text);
-        let l = Matrix3::from_row_slice(&v[v.len() - 12..v.len() - 3]);
+        let export = to_kalibr(&cal, None).unwrap();
+        assert!(export.warnings.is_empty(), "{:?}", export.warnings);
+        let l = Matrix3::from_row_slice(&yaml_numbers(&export.text, "M", 0));
+        let q = Matrix3::from_row_slice(&yaml_numbers(&export.text, "accelcal_q", 0));
+        let b = Vector3::from_row_slice(&yaml_numbers(&export.text, "accelcal_bias", 0));
         assert_eq!([l[(0, 1)], l[(0, 2)], l[(1, 2)]], [0.0; 3]);
         assert!(l.diagonal().iter().all(|&d| d > 0.0));
-        let m = cal.coefficients.linear_matrix() / 9.81;
-        // M = L·Q: M·Mᵀ = L·Lᵀ whatever Q is.
-        assert!((m * m.transpose() - l * l.transpose()).amax() < 1e-14);
-        let b = &v[v.len() - 3..];
         assert!((b[2] - 9.873 * 0.0349).abs() < 1e-12);
+        let raw = Vector3::new(-8.42, 0.067, 5.245);
+        let ours = Inverse::new(&cal.coefficients)
+            .unwrap()
+            .apply(&raw)
+            .unwrap()
+            * 9.81;
+        let theirs = l.try_inverse().unwrap() * (raw - b);
+        assert!((q * ours - theirs).amax() < 1e-12, "{ours} vs {theirs}");
+    }
+
+    /// Every number is written as a YAML 1.1 float (digits, a point, a signed exponent) that
+    /// reads back exactly.
+    #[test]
+    fn numbers_are_yaml_floats_that_read_back_exactly() {
+        for (v, want) in [(1.0, "1.0e+0"), (-2.5e-3, "-2.5e-3"), (0.0, "0.0e+0")] {
+            assert_eq!(yaml_float(v), want);
+        }
+        for v in [1.003_565_870_493_249_5, 9.81, -1e-300, 6.02e23, 0.1 + 0.2] {
+            let s = yaml_float(v);
+            let (mantissa, exponent) = s.split_once('e').unwrap();
+            assert!(mantissa.contains('.'), "{s}");
+            assert!(exponent.starts_with(['+', '-']), "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), v);
+        }
+    }
+
+    /// A calibration in counts is said, in the warning and in the file.
+    #[test]
+    fn a_counts_unit_is_said_in_the_file() {
+        let e = to_kalibr(&calibration(sample(false), "count"), None).unwrap();
+        assert_eq!(e.warnings.len(), 1, "{:?}", e.warnings);
+        assert!(e.warnings[0].contains("count per m/s²"), "{:?}", e.warnings);
+        assert!(e.text.contains("# Warning: Kalibr expects"), "{}", e.text);
     }
 
     /// Kalibr's M_g is lower-triangular and M_g·C_gyro_i·(Q·ω) is the raw reading (in rad/s)
@@ -163,18 +232,19 @@ mod tests {
         c.0[6] = 2e-3;
         c.0[7] = -3e-3;
         c.0[9] = 1e-3;
-        let cal = calibration(c, "pulse");
+        let cal = calibration(c, "m/s^2");
         let (_, q) = kalibr_frame(&cal);
         for (unit, per_rad) in [("rad/s", 1.0), ("deg/s", 180.0 / std::f64::consts::PI)] {
             let g = gyro(unit, per_rad);
-            let v = numbers(&gyro_to_kalibr(&cal, &g).unwrap().text);
-            let m = Matrix3::from_row_slice(&v[v.len() - 30..v.len() - 21]);
-            let rot = Matrix3::from_row_slice(&v[v.len() - 12..v.len() - 3]);
+            let text = to_kalibr(&cal, Some(&g)).unwrap().text;
+            let m = Matrix3::from_row_slice(&yaml_numbers(&text, "M", 1));
+            let rot = Matrix3::from_row_slice(&yaml_numbers(&text, "C_gyro_i", 0));
+            let b = Vector3::from_row_slice(&yaml_numbers(&text, "accelcal_gyro_bias", 0));
             assert_eq!([m[(0, 1)], m[(0, 2)], m[(1, 2)]], [0.0; 3]);
             assert!((rot * rot.transpose() - Matrix3::identity()).amax() < 1e-14);
             let w = Vector3::new(0.3, -0.5, 0.8);
-            let raw = (g.model.forward(&w) - g.model.bias) / per_rad;
-            assert!((m * rot * (q * w) - raw).amax() < 1e-13, "{unit}");
+            let raw = g.model.forward(&w) / per_rad;
+            assert!((m * rot * (q * w) + b - raw).amax() < 1e-13, "{unit}");
         }
     }
 }

@@ -3,8 +3,14 @@
 //! target cannot hold); [`target`] picks the target by name.
 //!
 //! accelcal's model (docs/model.md) is N = diag(K)·E·A + K⊙A0 + K2⊙A², A in g; with M = diag(K)·E
-//! and b = K⊙A0 (raw units), its linear inverse is a = g·M⁻¹·(N − b). Targets whose model is
-//! linear drop K2 with a warning that gives the error it leaves.
+//! and b = K⊙A0 (raw units), its linear inverse is a = g·M⁻¹·(N − b). The gyroscope's is
+//! raw = diag(K)·E·ω + b, ω in rad/s in the accelerometer's calibrated frame. Every part of the
+//! calibration that a target cannot hold is dropped with a warning that gives the error it
+//! leaves: in mg over all directions of a 1 g specific force for the accelerometer, in °/h at a
+//! rate of 1 °/s (the error grows in proportion to the rate) for the gyroscope.
+//!
+//! Text from the calibration file (the unit, the fit's method) is data: every export passes it
+//! through [`plain`] before putting it in a comment.
 
 use crate::calibration::Calibration;
 use crate::error::{Error, Result};
@@ -20,15 +26,71 @@ pub mod kalibr;
 pub mod px4;
 pub mod target;
 
-pub use target::{TARGETS, to_target};
+pub use target::{TARGETS, export, to_target};
 
 /// An exported calibration: the file's text and what the user should know about it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Export {
     /// The text of the exported file.
     pub text: String,
-    /// Approximations the export made.
+    /// The gyroscope's own file, for a target that keeps it apart (imu_tk's `gyro.calib`).
+    pub gyro_text: Option<String>,
+    /// What the export dropped or could not settle, each with the error it leaves.
     pub warnings: Vec<String>,
+}
+
+/// What an export is asked for beyond the calibration: the autopilot's slot and ids, and leave
+/// to write values outside the target's documented ranges.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// The device id of the sensor the calibration is for (PX4's `CAL_ACCn_ID` and
+    /// `CAL_GYROn_ID`); without it the file says how to find it.
+    pub device_id: Option<u32>,
+    /// The calibration slot n of the autopilot (PX4's `CAL_ACCn_*`, 0–3).
+    pub instance: u8,
+    /// The MAVLink system id of the vehicle (the first column of QGroundControl's file).
+    pub sysid: u8,
+    /// Write values outside the target's documented ranges (with a warning) instead of
+    /// refusing them.
+    pub force: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            device_id: None,
+            instance: 0,
+            sysid: 1,
+            force: false,
+        }
+    }
+}
+
+/// `text` safe to embed in any target's comment: ASCII letters and digits, space and
+/// `µ²³°/^._-+()` are kept; every other character (`*`, line ends and quotes included) is
+/// written as `<U+XXXX>`. A unit like `m/s^2` or `µg` is unchanged; without a `*`, nothing in
+/// it can open or close a C comment, whatever text surrounds it, nor start a YAML key.
+pub fn plain(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        if c.is_ascii_alphanumeric() || " µ²³°/^._-+()".contains(c) {
+            out.push(c);
+        } else {
+            out.push_str(&format!("<U+{:04X}>", c as u32));
+        }
+    }
+    out
+}
+
+/// The largest error (°/h) that a target's gyroscope correction `approx` (raw → rad/s, a
+/// linear map applied after the offset) makes at a rate of 1 °/s, over every direction,
+/// against accelcal's model: the largest singular value of approx·diag(K)·E − I.
+pub fn gyro_error_deg_h(g: &GyroCalibration, approx: &Matrix3<f64>) -> f64 {
+    let m = approx * Matrix3::from_diagonal(&g.model.scale) * g.model.misalignment
+        - Matrix3::identity();
+    let worst = m.singular_values().max();
+    // At 1 °/s the error is `worst` °/s.
+    worst * 3600.0
 }
 
 /// E⁻¹ and M⁻¹ = (diag(K)·E)⁻¹ of `cal`, refused in words when either is singular or not
@@ -197,6 +259,27 @@ pub(crate) mod testing {
     pub fn numbers(text: &str) -> Vec<f64> {
         text.split(|c: char| c.is_whitespace() || c == '[' || c == ']' || c == ',')
             .filter_map(|s| s.parse().ok())
+            .collect()
+    }
+
+    /// The numbers of the `n`-th YAML key `key` (0 for the first): its inline list, or the
+    /// rows of the list that follows it.
+    pub fn yaml_numbers(text: &str, key: &str, n: usize) -> Vec<f64> {
+        let lines: Vec<&str> = text.lines().collect();
+        let at = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.trim_start().starts_with(&format!("{key}:")))
+            .nth(n)
+            .map(|(i, _)| i)
+            .unwrap_or_else(|| panic!("no key {key} number {n} in\n{text}"));
+        let inline = numbers(lines[at].split_once(':').unwrap().1);
+        if !inline.is_empty() {
+            return inline;
+        }
+        lines[at + 1..at + 4]
+            .iter()
+            .flat_map(|l| numbers(l))
             .collect()
     }
 
