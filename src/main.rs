@@ -3,7 +3,6 @@
 //! Exit codes: 0 success, 1 the computation failed, 2 bad usage or bad input.
 
 mod cmd;
-mod navigation;
 mod output;
 mod plot;
 mod report;

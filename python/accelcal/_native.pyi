@@ -72,7 +72,8 @@ def calibrate(
 ) -> Calibration:
     """Calibrates from a raw log (acc (n, 3) raw readings; t in s or rate in Hz; gyro (n, 3) raw
     rates in gyro_unit calibrates the gyroscope too) or, with positions=True, from position
-    means (one row per static pose)."""
+    means (one row per static pose). method: lm, turntable, nafsa, oafsa, safsa, nafsa-joint.
+    The same pipeline as `accelcal calibrate`; its warnings are issued as UserWarning."""
 
 def detect(
     acc: ArrayLike,

@@ -2,9 +2,9 @@
 //! dicts out. Every computation is the Rust library's; this layer only converts and releases
 //! the GIL around the work.
 
-use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
-use accelcal::detect::{DetectOptions, Interval, calibrate_log, calibrate_log_auto};
-use accelcal::gyro::{GyroCalibration, GyroOptions, calibrate_gyro_after};
+use accelcal::coefficients::NAMES;
+use accelcal::detect::Interval;
+use accelcal::gyro::GyroCalibration;
 use accelcal::io::calibration_file::{
     gyro_to_json, parse_calibration, parse_gyroscope, read_calibration, read_gyroscope, to_json,
     to_json_with_gyro,
@@ -12,7 +12,8 @@ use accelcal::io::calibration_file::{
 use accelcal::io::export;
 use accelcal::io::log::Log;
 use accelcal::model::Inverse;
-use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
+use accelcal::pipeline::{GyroSettings, Message, Method, ModelChoice, Options, Source};
+use accelcal::strategy::direct::{G_LOCAL, Units};
 use accelcal::{Calibration, Position, Positions};
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
@@ -64,11 +65,31 @@ fn to_array<'py>(py: Python<'py>, v: &[Vector3<f64>]) -> Bound<'py, PyArray2<f64
         .into_pyarray(py)
 }
 
-fn parse_model(name: &str) -> PyResult<Option<Model>> {
-    if name == "auto" {
-        return Ok(None);
+/// Gives each warning of a calibration to Python's `warnings` module (as a UserWarning).
+fn warn_all(py: Python<'_>, messages: &[Message]) -> PyResult<()> {
+    let warnings = py.import("warnings")?;
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for m in messages {
+        if let Message::Warning(text) = m {
+            warnings.call_method1("warn", (text.as_str(), &category, 2))?;
+        }
     }
-    name.parse::<Model>().map(Some).map_err(error)
+    Ok(())
+}
+
+/// Runs the library's calibration pipeline without the GIL; its warnings go to `warnings`,
+/// also when it fails.
+fn run_pipeline(py: Python<'_>, options: &Options) -> PyResult<accelcal::pipeline::Outcome> {
+    match py.detach(|| accelcal::pipeline::calibrate(options)) {
+        Ok(outcome) => {
+            warn_all(py, &outcome.messages)?;
+            Ok(outcome)
+        }
+        Err(failure) => {
+            warn_all(py, &failure.messages)?;
+            Err(error(failure.error))
+        }
+    }
 }
 
 /// A JSON value as the Python object `json.loads` would give.
@@ -306,20 +327,16 @@ fn calibrate<'py>(
     method: &str,
     positions: bool,
 ) -> PyResult<PyCalibration> {
-    let model = parse_model(model)?;
-    let units = Units {
-        output_unit: unit.to_string(),
-        g_local: g,
-    };
+    let model: ModelChoice = model.parse().map_err(error)?;
+    let method: Method = method.parse().map_err(error)?;
     let acc = vectors("acc", &acc)?;
-    let fixed = Coefficients([0.0; COUNT]);
-    if positions {
+    let source = if positions {
         if gyro.is_some() || t.is_some() || rate.is_some() {
             return Err(error(
                 "positions=True takes position means only: no gyro, t or rate",
             ));
         }
-        let p = Positions {
+        Source::Positions(Positions {
             items: acc
                 .into_iter()
                 .map(|n| Position {
@@ -328,57 +345,30 @@ fn calibrate<'py>(
                     known: None,
                 })
                 .collect(),
-        };
-        let model = match (model, method) {
-            (Some(m), _) => m,
-            (None, "turntable") => Model::Linear12,
-            (None, _) => {
-                accelcal::solve::auto_positions_model(p.len(), "positions")
-                    .map_err(error)?
-                    .0
-            }
-        };
-        py.detach(|| match method {
-            "lm" => calibrate_lm(&p, model, &fixed, &units).map_err(|e| e.to_string()),
-            "turntable" => calibrate_turntable(&p, model, &units).map_err(|e| e.to_string()),
-            other => Err(format!("unknown method '{other}' (lm, turntable)")),
-        })
-        .map_err(error)
-        .map(|o| PyCalibration {
-            inner: o.calibration,
-            gyro: None,
         })
     } else {
-        if method != "lm" {
-            return Err(error(
-                "a raw log is calibrated with method='lm': the turntable method needs known orientations",
-            ));
-        }
         let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
         let t = t.map(|t| t.as_array().to_vec());
-        let log = log_of(acc, gyro, t, rate)?;
-        let gyro_opts = GyroOptions {
+        Source::Log(log_of(acc, gyro, t, rate)?)
+    };
+    let options = Options {
+        units: Units {
+            output_unit: unit.to_string(),
+            g_local: g,
+        },
+        model,
+        method: Some(method),
+        gyro: GyroSettings {
             unit: gyro_unit.to_string(),
-            ..GyroOptions::default()
-        };
-        py.detach(|| {
-            let opts = DetectOptions::default();
-            let got = match model {
-                Some(m) => calibrate_log(&log, &opts, m, &fixed, &units)?,
-                None => calibrate_log_auto(&log, &opts, &fixed, &units)?,
-            };
-            let fitted = got.outcome.calibration.model;
-            let gyro = match log.gyro {
-                Some(_) => Some(calibrate_gyro_after(&log, &got, fitted, &gyro_opts)?.calibration),
-                None => None,
-            };
-            Ok::<_, accelcal::Error>(PyCalibration {
-                inner: got.outcome.calibration,
-                gyro,
-            })
-        })
-        .map_err(error)
-    }
+            ..GyroSettings::default()
+        },
+        ..Options::new(source)
+    };
+    let outcome = run_pipeline(py, &options)?;
+    Ok(PyCalibration {
+        inner: outcome.calibration,
+        gyro: outcome.gyroscope.map(|g| g.calibration),
+    })
 }
 
 fn intervals_dict<'py>(py: Python<'py>, iv: &[Interval]) -> PyResult<Bound<'py, PyDict>> {
@@ -427,17 +417,11 @@ fn detect<'py>(
     let acc = vectors("acc", &acc)?;
     let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
     let log = log_of(acc, gyro, t.map(|t| t.as_array().to_vec()), rate)?;
-    let got = py
-        .detach(|| {
-            calibrate_log_auto(
-                &log,
-                &DetectOptions::default(),
-                &Coefficients([0.0; COUNT]),
-                &Units::default(),
-            )
-        })
-        .map_err(error)?;
-    intervals_dict(py, &got.intervals)
+    let outcome = run_pipeline(py, &Options::new(Source::Log(log)))?;
+    match &outcome.detection {
+        Some(d) => intervals_dict(py, &d.intervals),
+        None => Err(error("a log's calibration found no intervals")),
+    }
 }
 
 /// The noise of a static log: overlapping Allan deviation of every axis and the white noise

@@ -7,6 +7,7 @@ N_i = K_i ((E A)_i + A0_i) + K2_i A_i^2, independently of the Rust code.
 import json
 import os
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -258,3 +259,56 @@ def test_noise_equals_the_command_and_finds_the_white_noise(tmp_path):
             assert abs(value - truth) < 3 * std, (sensor, value, truth, std)
     with pytest.raises(accelcal.Error, match="moves"):
         accelcal.noise(simulated_log(seed=2), rate=RATE, unit="g")
+
+
+def _imu0_head(tmp_path, name, lines):
+    """The first `lines` lines of imu0, their text kept as is (every number reads the same)."""
+    path = tmp_path / name
+    with open(MPU) as f:
+        path.write_text("".join(line for _, line in zip(range(lines), f)))
+    return path
+
+
+def _command(path, columns, out):
+    """The command's calibration file (or its error) and its warnings, as the library says them."""
+    run = subprocess.run([accelcal_bin(), "calibrate", str(path), "--rate", "100", "--columns",
+                          columns, "--unit", "m/s^2", "--g", "9.81", "--out", str(out)],
+                         capture_output=True, text=True)
+    lines = run.stderr.splitlines()
+    warned = [l[len("accelcal: warning: "):] for l in lines if l.startswith("accelcal: warning: ")]
+    if run.returncode == 0:
+        return out.read_text(), warned
+    assert run.returncode == 1, run.stderr
+    error = next(l for l in lines if l.startswith("accelcal: error: "))
+    return error[len("accelcal: error: "):], warned
+
+
+@pytest.mark.parametrize("name, lines, columns, kind", [
+    ("acc.log", 6000, "ax,ay,az,-,-,-", "scale-bias"),       # accelerometer only, 9 rests
+    ("imu0.log", None, "ax,ay,az,wx,wy,wz", "gyroscope"),     # the whole log, with its gyro
+    ("short.log", 3000, "ax,ay,az,wx,wy,wz", "refused"),      # 4 rests: refused
+])
+def test_three_logs_give_the_commands_result_and_warnings(tmp_path, name, lines, columns, kind):
+    # The same logs as tests/cli_pipeline.rs: command, library and Python are one pipeline.
+    path = MPU if lines is None else _imu0_head(tmp_path, name, lines)
+    expected, expected_warnings = _command(path, columns, tmp_path / "cal.json")
+    data = np.loadtxt(path)
+    gyro = data[:, 3:] if columns.endswith("wz") else None
+    # From arrays the messages name the log "<array>" instead of the file.
+    rename = lambda text: text.replace(str(path), "<array>")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if kind == "refused":
+            with pytest.raises(accelcal.Error) as e:
+                accelcal.calibrate(data[:, :3], gyro=gyro, rate=100.0, unit="m/s^2", g=9.81)
+            assert str(e.value).splitlines()[0] == rename(expected)
+            assert "too few static intervals" in expected
+        else:
+            cal = accelcal.calibrate(data[:, :3], gyro=gyro, rate=100.0, unit="m/s^2", g=9.81)
+            assert cal.to_json() == expected
+            assert (cal.gyroscope is not None) == (kind == "gyroscope")
+    got = [str(w.message).splitlines()[0] for w in caught]
+    assert all(issubclass(w.category, UserWarning) for w in caught)
+    assert got == [rename(w) for w in expected_warnings]
+    if kind == "scale-bias":
+        assert any("scale-bias" in w for w in got), got

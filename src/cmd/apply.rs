@@ -5,7 +5,7 @@ use accelcal::io::log::{LogFormat, log_from_table};
 use accelcal::io::{Format, Table, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Options of `accelcal apply`.
 #[derive(clap::Args)]
@@ -60,7 +60,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let [ax, ay, az] = accel;
     let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
-    if let Some(w) = super::gyro_fit::apply(&a.calibration, &log)? {
+    if let Some(w) = gyro_rates(&a.calibration, &log)? {
         for (axis, name) in ["wx", "wy", "wz"].into_iter().enumerate() {
             replaced.push((name, w.iter().map(|v| v[axis]).collect()));
         }
@@ -132,4 +132,22 @@ fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Res
         let _ = writeln!(out, "{}", cells.join(","));
     }
     Ok(out)
+}
+
+/// Calibrated rates (rad/s) of a log's gyroscope columns with the calibration file's
+/// gyroscope: None when either is missing.
+fn gyro_rates(
+    calibration: &Path,
+    log: &accelcal::io::log::Log,
+) -> anyhow::Result<Option<Vec<nalgebra::Vector3<f64>>>> {
+    let (Some(g), Some(raw)) = (
+        accelcal::io::calibration_file::read_gyroscope(calibration)?,
+        &log.gyro,
+    ) else {
+        return Ok(None);
+    };
+    g.model
+        .calibrate(raw)
+        .map(Some)
+        .ok_or_else(|| anyhow::anyhow!("the gyroscope's calibration is singular"))
 }

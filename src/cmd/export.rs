@@ -1,10 +1,10 @@
 //! `accelcal export CAL.json --to imutk|kalibr|c|px4|ardupilot|fusion`: the calibration in
 //! another tool's format, or as C for firmware.
 
-use crate::output::{Outputs, usage, warn};
+use crate::output::{Outputs, usage, warn, write_file};
 use accelcal::io::export::to_target;
 use accelcal::io::read_calibration;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Target formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -78,7 +78,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => to_target(a.to.name(), &cal)?,
     };
     let gyro_out = a.gyro_out.as_deref();
-    export.text += &super::gyro_fit::export(&a.calibration, &cal, a.to.name(), gyro_out, a.force)?;
+    export.text += &gyro_export(&a.calibration, &cal, a.to.name(), gyro_out, a.force)?;
     for w in &export.warnings {
         warn(w);
     }
@@ -118,4 +118,51 @@ fn c_header(
         }),
     };
     Ok(to_c_header_with(cal, twin.as_ref())?)
+}
+
+/// `export --gyro-out FILE` (imu_tk) or the gyroscope block appended to Kalibr's YAML: the
+/// text to append to the accelerometer's export of target `to`, if any. The other targets
+/// hold the accelerometer only.
+fn gyro_export(
+    calibration: &Path,
+    cal: &accelcal::Calibration,
+    to: &str,
+    gyro_out: Option<&Path>,
+    force: bool,
+) -> anyhow::Result<String> {
+    if gyro_out.is_some() && to != "imutk" {
+        return usage(format!(
+            "--gyro-out is for --to imutk (Kalibr's YAML holds both sensors; --to {to} writes \
+             the accelerometer only)"
+        ));
+    }
+    let gyro: Option<accelcal::gyro::GyroCalibration> =
+        accelcal::io::calibration_file::read_gyroscope(calibration)?;
+    let Some(g) = gyro else {
+        if gyro_out.is_some() {
+            return usage(format!(
+                "{}: the calibration has no gyroscope to write with --gyro-out",
+                calibration.display()
+            ));
+        }
+        return Ok(String::new());
+    };
+    match (to, gyro_out) {
+        ("kalibr", _) => {
+            let e = accelcal::io::export_gyro::gyro_to_kalibr(cal, &g)?;
+            e.warnings.iter().for_each(|w| warn(w));
+            Ok(e.text)
+        }
+        ("imutk", Some(path)) => {
+            let e = accelcal::io::export_gyro::gyro_to_imutk(&g)?;
+            write_file(path, &e.text, force)?;
+            eprintln!("accelcal: gyroscope exported to {}", path.display());
+            Ok(String::new())
+        }
+        ("imutk", None) => {
+            warn("the calibration has a gyroscope: give --gyro-out FILE to export it for imu_tk");
+            Ok(String::new())
+        }
+        _ => Ok(String::new()),
+    }
 }

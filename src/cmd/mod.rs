@@ -2,9 +2,8 @@
 
 pub mod apply;
 pub mod calibrate;
-pub mod calibrate_input;
 pub mod export;
-pub mod gyro_fit;
+pub mod log_options;
 pub mod navigate;
 pub mod noise;
 pub mod noise_plot;

@@ -2,11 +2,11 @@
 //! perfect or calibrated accelerometers.
 
 use crate::cmd::simulate::load_truth;
-use crate::navigation::{
-    DEFAULT_G_LOCAL, NavigationOutcome, navigate_calibration, navigate_perfect,
-};
 use crate::output::{Outputs, usage};
 use accelcal::io::read_calibration;
+use accelcal::navigation::{
+    DEFAULT_G_LOCAL, NavigationOutcome, navigate_calibration, navigate_perfect,
+};
 use nalgebra::Vector3;
 use serde_json::json;
 use sins::mechanization::{MAX_NAV_RATE_HZ, MIN_NAV_RATE_HZ};
@@ -290,7 +290,7 @@ fn run_uncertainty(
         a.gyro_bias,
         short(a.gyro_arw)
     );
-    let cost = crate::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
+    let cost = accelcal::navigation::uncertainty_cost(&cal, config, bias_g, a.draws, a.seed)?;
     if let Some(out) = &a.out {
         outputs.commit(&[series_csv(&cost.reference)])?;
         eprintln!(
@@ -298,7 +298,7 @@ fn run_uncertainty(
             out.display()
         );
     }
-    let p = crate::navigation::percentile;
+    let p = accelcal::navigation::percentile;
     let names: Vec<&str> = cost
         .perturbed
         .iter()

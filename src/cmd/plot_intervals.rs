@@ -1,33 +1,62 @@
 //! `accelcal calibrate LOG --plot F.svg`: |a| − g of every static interval before and after
-//! calibration, drawn with the shared chart code.
+//! calibration, and beside it the gyroscope's direction error per pair of rests, drawn with the
+//! shared chart code.
 
+use crate::output::write_file;
 use crate::plot::{Chart, Mark, Series, render_svg};
-use accelcal::detect::Interval;
+use accelcal::gyro::GyroOutcome;
+use accelcal::pipeline::Detection;
+use std::path::Path;
 
 /// The SVG of |a| − g (m/s²) per interval, before and after, against the interval's mid time.
-pub fn render(
-    intervals: &[Interval],
-    before: &[f64],
-    after: &[f64],
-    g_local: f64,
-) -> anyhow::Result<String> {
-    let mid: Vec<f64> = intervals
+pub fn render(d: &Detection, g_local: f64) -> anyhow::Result<String> {
+    let (before, after) = (&d.before_m_s2, &d.after_m_s2);
+    let mid: Vec<f64> = d
+        .intervals
         .iter()
         .map(|i| 0.5 * (i.t_start + i.t_end))
         .collect();
-    let series = |name: &str, v: &[f64]| {
-        Series::new(
-            name,
-            mid.iter().copied().zip(v.iter().copied()).collect(),
-            Mark::LinePoints,
-        )
-    };
     render_svg(&Chart {
         title: format!("|a| − g per static interval (g = {g_local} m/s²)"),
         x_label: "interval mid time (s)".into(),
         y_label: "|a| − g (m/s²)".into(),
-        series: vec![series("raw", before), series("calibrated", after)],
+        series: before_after(&mid, [("raw", before), ("calibrated", after)]),
         log_y: false,
         markers: Vec::new(),
     })
+}
+
+/// Two named series of values at the times `mid`, drawn as lines with points.
+fn before_after(mid: &[f64], named: [(&str, &[f64]); 2]) -> Vec<Series> {
+    let zip = |v: &[f64]| mid.iter().copied().zip(v.iter().copied()).collect();
+    let series = |(name, v): (&str, &[f64])| Series::new(name, zip(v), Mark::LinePoints);
+    named.into_iter().map(series).collect()
+}
+
+/// Writes the per-pair direction error before and after calibration beside `plot`
+/// (`NAME.svg` → `NAME-gyro.svg`).
+pub fn gyro(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Result<()> {
+    let Some(o) = out else { return Ok(()) };
+    let mid: Vec<f64> = o.pairs.iter().map(|p| 0.5 * (p.t_from + p.t_to)).collect();
+    let before: Vec<f64> = o.pairs.iter().map(|p| p.before_deg).collect();
+    let after: Vec<f64> = o.pairs.iter().map(|p| p.after_deg).collect();
+    let (method, raw) = (
+        &o.calibration.fit.method,
+        "raw rate (nominal unit, no bias removed)",
+    );
+    let svg = render_svg(&Chart {
+        title: format!("gyroscope: direction error per pair of rests ({method} fit)"),
+        x_label: "middle of the turn (s)".into(),
+        y_label: "direction error (deg)".into(),
+        series: before_after(&mid, [(raw, &before), ("calibrated", &after)]),
+        log_y: true,
+        markers: Vec::new(),
+    })?;
+    let stem = plot
+        .file_stem()
+        .map_or("plot".into(), |s| s.to_string_lossy());
+    let path = plot.with_file_name(format!("{stem}-gyro.svg"));
+    write_file(&path, &svg, force)?;
+    eprintln!("accelcal: gyroscope plot written to {}", path.display());
+    Ok(())
 }

@@ -5,8 +5,8 @@
 //! [wx wy wz]` with its numbers as sent, anything else as a `# skipped:` comment), so LOG is a
 //! log that `accelcal calibrate` reads. The guide ([`accelcal::live::Guide`]) runs on the
 //! samples' times (from the stream's `t` column or `--rate`), never on the wall clock. When
-//! enough poses are held, LOG is calibrated by `accelcal calibrate` itself (the same
-//! process image, so the same detection, fit, plot and file); when the stream ends, the
+//! enough poses are held, LOG is calibrated in this process by the library's pipeline, as
+//! `accelcal calibrate` does it (the same detection, fit, plot and file); when the stream ends, the
 //! device vanishes or the user presses Ctrl-C first, LOG is kept and the message says how to
 //! calibrate it later.
 
@@ -539,47 +539,50 @@ impl Session {
     }
 }
 
-/// Calibrates the finished log with `accelcal calibrate` (this same program).
+/// Calibrates the finished log with the library's pipeline, as `accelcal calibrate` would.
 fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow::Result<()> {
-    let exe = std::env::current_exe()?;
-    let mut cmd = std::process::Command::new(exe);
-    cmd.arg("calibrate")
-        .arg(&a.log)
-        .arg("--out")
-        .arg(&a.out)
-        .arg("--init-static")
-        .arg(init_s.to_string())
-        .arg("--plot")
-        .arg(plot)
-        .args(["--unit", &a.unit, "--g", &a.g_local.to_string()]);
-    if let Some(m) = a.model {
-        cmd.args(["--model", m.name()]);
-    }
-    if a.force {
-        cmd.arg("--force");
-    }
-    if a.stream.verbose {
-        cmd.arg("--verbose");
-    }
+    use super::calibrate::{Show, finish};
+    use accelcal::pipeline::{ModelChoice, Options, Source};
+    let mut options = Options::new(Source::Files(vec![a.log.clone()]));
+    options.init_static_s = Some(init_s);
+    options.units = accelcal::calibration::Units {
+        output_unit: a.unit.clone(),
+        g_local: a.g_local,
+    };
+    options.model = a.model.map_or(ModelChoice::Auto, ModelChoice::Fixed);
+    let show = Show {
+        out: &a.out,
+        plot: Some(plot),
+        force: a.force,
+        verbose: a.stream.verbose,
+        json: false,
+        summary: !screen.json,
+    };
+    let written = (|| {
+        let mut outputs = crate::output::Outputs::new(a.force, &[a.log.as_path()]);
+        outputs.add(&a.out)?;
+        outputs.add(plot)?;
+        let outcome = super::calibrate::calibrate(&options)?;
+        finish(&outcome, outputs, &show)
+    })();
+    let text = match written {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("accelcal: error: {e:#}");
+            anyhow::bail!(
+                "calibrating {} failed (see above); the log is kept: record more poses, or \
+                 calibrate it with other options",
+                a.log.display()
+            );
+        }
+    };
     if screen.json {
-        cmd.arg("--json");
-    }
-    let output = cmd.stderr(std::process::Stdio::inherit()).output()?;
-    if !output.status.success() {
-        anyhow::bail!(
-            "calibrating {} failed (see above); the log is kept: record more poses, or \
-             calibrate it with other options",
-            a.log.display()
-        );
-    }
-    if screen.json {
-        let calibration: serde_json::Value = serde_json::from_slice(&output.stdout)?;
+        let calibration: serde_json::Value = serde_json::from_str(&text)?;
         screen.json(&serde_json::json!({
             "event": "calibrated", "out": a.out.display().to_string(),
             "plot": plot.display().to_string(), "calibration": calibration,
         }));
     } else {
-        std::io::stdout().write_all(&output.stdout)?;
         screen.line(&format!(
             "calibration written to {}, its plot to {}",
             a.out.display(),

@@ -32,7 +32,7 @@ pub struct Args {
 
 /// Runs `accelcal reproduce`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let max = crate::cmd::calibrate::MAX_RUNS;
+    let max = accelcal::pipeline::MAX_RUNS;
     if !(2..=max).contains(&a.runs) {
         return crate::output::usage(format!(
             "--runs must be between 2 (the report shows spreads over runs) and {max}, not {}",

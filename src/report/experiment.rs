@@ -603,7 +603,7 @@ fn navigation(
     }
     jobs.par_iter()
         .map(|(method, truth, identified, gauge_fixed)| {
-            let out = crate::navigation::navigate_coefficients(
+            let out = accelcal::navigation::navigate_coefficients(
                 truth,
                 identified,
                 *gauge_fixed,

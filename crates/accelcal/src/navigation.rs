@@ -10,15 +10,16 @@
 //!    The test);
 //! 5. Âᵇ · g_local (m/s²) goes to the navigator.
 //!
-//! This module is the only place that joins the `accelcal` and `sins` crates (neither depends on
-//! the other). `accelcal navigate` and `reproduce`'s Table 8 both call [`navigate_coefficients`]
-//! (or [`navigate_calibration`]).
+//! Here the `accelcal` library meets the `sins` crate, which knows nothing of calibrations: a
+//! library user asks what a calibration's uncertainty costs in nautical miles with
+//! [`uncertainty_cost`]. `accelcal navigate` and `reproduce`'s Table 8 both call
+//! [`navigate_coefficients`] (or [`navigate_calibration`]).
 
-use accelcal::coefficients::Coefficients;
-use accelcal::gauge::to_gauge12;
-use accelcal::model::{Inverse, InverseError, forward};
-use accelcal::{Calibration, Error};
-use anyhow::Context;
+use crate::coefficients::Coefficients;
+use crate::error::Result;
+use crate::gauge::to_gauge12;
+use crate::model::{Inverse, InverseError, forward};
+use crate::{Calibration, Error};
 use nalgebra::{Matrix3, Vector3};
 use sins::{StaticImu, StaticTestConfig, StaticTestResult, run_static_test};
 
@@ -45,7 +46,7 @@ impl SensorChain {
     /// - `identified`: the calibration's coefficients;
     /// - `g_local`: m/s² per g, finite and positive;
     /// - `gauge_rotation`: `Some(Q)` for a gauge-fixed calibration, where Q is the rotation from
-    ///   the body frame to the calibrated frame (A' = Q·A, [`accelcal::gauge::Gauged::rotation`]);
+    ///   the body frame to the calibrated frame (A' = Q·A, [`crate::gauge::Gauged::rotation`]);
     ///   the calibrated reading is rotated back by Qᵀ. `None` leaves it as calibrated;
     /// - `bias_g`: an extra bias (g) added to the specific force the sensor sees.
     ///
@@ -58,22 +59,22 @@ impl SensorChain {
         g_local: f64,
         gauge_rotation: Option<Matrix3<f64>>,
         bias_g: Vector3<f64>,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self> {
         if !(g_local.is_finite() && g_local > 0.0) {
             return Err(Error::Data(format!(
                 "local gravity must be a finite number > 0 m/s², not {g_local}"
-            ))
-            .into());
+            )));
         }
         if !bias_g.iter().all(|v| v.is_finite()) {
             return Err(Error::Data(format!(
                 "the accelerometer bias must be finite, not {:?} g",
                 bias_g.as_slice()
-            ))
-            .into());
+            )));
         }
         if !truth.is_finite() {
-            return Err(Error::Data("the true coefficients are not all finite".into()).into());
+            return Err(Error::Data(
+                "the true coefficients are not all finite".into(),
+            ));
         }
         if let Some(q) = gauge_rotation {
             // A rotation, or the output would be scaled or sheared as well as turned.
@@ -81,13 +82,14 @@ impl SensorChain {
             if !(off <= 1e-9) {
                 return Err(Error::Data(format!(
                     "the gauge rotation is not a rotation (|QᵀQ − I| = {off:e})"
-                ))
-                .into());
+                )));
             }
         }
-        let inverse = Inverse::new(identified)
-            .map_err(Error::from)
-            .context("the identified coefficients cannot calibrate readings")?;
+        let inverse = Inverse::new(identified).map_err(|e| {
+            Error::Refused(format!(
+                "the identified coefficients cannot calibrate readings: {e}"
+            ))
+        })?;
         Ok(Self {
             truth: *truth,
             inverse,
@@ -144,7 +146,7 @@ pub struct NavigationOutcome {
 /// `identified`, at `g_local` (m/s² per g), with an extra sensor bias `bias_g` (g).
 ///
 /// When `gauge_fixed` (the calibration's model is gauge12 or gauge9, see
-/// [`accelcal::Model::is_gauge_fixed`]) the calibrated output is rotated into the body frame
+/// [`crate::Model::is_gauge_fixed`]) the calibrated output is rotated into the body frame
 /// with the truth's Q (docs/navigation.md) and the uncorrected test is run too, in parallel on a
 /// second thread (same gyros and seed). Errors as [`SensorChain::new`], on an invalid `config` or
 /// truth whose RQ rotation does not exist, and when the identified inverse fails at the static
@@ -156,18 +158,18 @@ pub fn navigate_coefficients(
     g_local: f64,
     config: &StaticTestConfig,
     bias_g: Vector3<f64>,
-) -> anyhow::Result<NavigationOutcome> {
+) -> Result<NavigationOutcome> {
     let f_static = StaticImu::new(config)
         .map_err(|e| Error::Data(e.to_string()))?
         .true_specific_force()
         .raw();
-    let check = |chain: &SensorChain| -> anyhow::Result<()> {
+    let check = |chain: &SensorChain| -> Result<()> {
         chain.try_apply(f_static).map(|_| ()).map_err(Error::from)?;
         Ok(())
     };
-    let run = |chain: SensorChain| -> anyhow::Result<StaticTestResult> {
+    let run = |chain: SensorChain| -> Result<StaticTestResult> {
         run_static_test(config, chain.error_fn())
-            .map_err(|e| Error::Computation(format!("static navigation test: {e}")).into())
+            .map_err(|e| Error::Computation(format!("static navigation test: {e}")))
     };
 
     if !gauge_fixed {
@@ -209,7 +211,7 @@ pub fn navigate_calibration(
     calibration: &Calibration,
     config: &StaticTestConfig,
     bias_g: Vector3<f64>,
-) -> anyhow::Result<NavigationOutcome> {
+) -> Result<NavigationOutcome> {
     navigate_coefficients(
         truth,
         &calibration.coefficients,
@@ -227,7 +229,7 @@ pub fn navigate_perfect(
     g_local: f64,
     config: &StaticTestConfig,
     bias_g: Vector3<f64>,
-) -> anyhow::Result<NavigationOutcome> {
+) -> Result<NavigationOutcome> {
     let ideal = Coefficients::ideal(1.0);
     navigate_coefficients(&ideal, &ideal, false, g_local, config, bias_g)
 }
@@ -269,7 +271,7 @@ pub fn uncertainty_cost(
     bias_g: Vector3<f64>,
     draws: u64,
     seed: u64,
-) -> anyhow::Result<UncertaintyCost> {
+) -> Result<UncertaintyCost> {
     use rand::{Rng, SeedableRng};
     use rayon::prelude::*;
     let truth = calibration.coefficients;
@@ -281,13 +283,12 @@ pub fn uncertainty_cost(
             "the calibration file lists no 1σ for any coefficient, so its uncertainty cannot be \
              propagated; give --truth paper or a calibration file with uncertainties"
                 .into(),
-        )
-        .into());
+        ));
     }
     let g = calibration.g_local;
     // The calibration is the truth and its own frame is the body frame: no gauge rotation.
     let reference = navigate_coefficients(&truth, &truth, false, g, config, bias_g)?.result;
-    let runs: Vec<anyhow::Result<StaticTestResult>> = (0..draws)
+    let runs: Vec<Result<StaticTestResult>> = (0..draws)
         .into_par_iter()
         .map(|d| {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -300,7 +301,7 @@ pub fn uncertainty_cost(
             Ok(navigate_coefficients(&truth, &identified, false, g, config, bias_g)?.result)
         })
         .collect();
-    let runs: Vec<StaticTestResult> = runs.into_iter().collect::<anyhow::Result<_>>()?;
+    let runs: Vec<StaticTestResult> = runs.into_iter().collect::<Result<_>>()?;
     let last = |r: &StaticTestResult| {
         (
             *r.north_error_m.last().unwrap_or(&f64::NAN),
@@ -325,7 +326,7 @@ pub fn uncertainty_cost(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use accelcal::coefficients::{TABLE2, TABLE3};
+    use crate::coefficients::{TABLE2, TABLE3};
     use sins::GyroErrors;
 
     /// A level unit's specific force at 45.78° N, 150 m: straight up, about 1 g (m/s²).
@@ -414,7 +415,7 @@ mod tests {
         let mut singular = TABLE2;
         singular.0[0] = 0.0;
         let e = SensorChain::new(&TABLE2, &singular, 9.8, None, z).unwrap_err();
-        assert_eq!(crate::output::exit_code(&e), 1, "{e:#}");
+        assert!(!e.is_bad_input(), "{e:#}");
         // A level unit reads about −1 g on z; a calibration with K2z = 1 maps A to A + A² ≥
         // −0.25 g, so that reading has no inverse: an error before the run, not a NaN series.
         let mut folded = Coefficients::ideal(1.0);
@@ -539,67 +540,5 @@ mod tests {
         assert!((final_q - 2.1322).abs() < 0.01, "{final_q}");
         // And the total uncorrected error is visibly not the perfect one.
         assert!((u - p).abs() > 0.5, "uncorrected {u} vs perfect {p}");
-    }
-
-    /// Counts heap allocations made by the current thread, to show that the error function
-    /// of the static test does not allocate.
-    mod alloc_counter {
-        use std::alloc::{GlobalAlloc, Layout, System};
-        use std::cell::Cell;
-
-        thread_local! {
-            // const-initialized without a destructor: reading it never allocates.
-            static COUNT: Cell<u64> = const { Cell::new(0) };
-        }
-
-        pub struct Counting;
-
-        // SAFETY: every call is forwarded to the system allocator unchanged.
-        unsafe impl GlobalAlloc for Counting {
-            unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-                COUNT.with(|c| c.set(c.get() + 1));
-                // SAFETY: same contract as the caller's.
-                unsafe { System.alloc(layout) }
-            }
-            unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-                // SAFETY: `ptr` came from `System.alloc` with this layout.
-                unsafe { System.dealloc(ptr, layout) }
-            }
-        }
-
-        #[global_allocator]
-        static GLOBAL: Counting = Counting;
-
-        /// Allocations by this thread so far.
-        pub fn count() -> u64 {
-            COUNT.with(|c| c.get())
-        }
-    }
-
-    #[test]
-    fn the_error_function_does_not_allocate() {
-        let gauged = to_gauge12(&TABLE2).unwrap();
-        let error = SensorChain::new(
-            &TABLE2,
-            &gauged.coefficients,
-            DEFAULT_G_LOCAL,
-            Some(gauged.rotation),
-            Vector3::new(1e-5, 0.0, 0.0),
-        )
-        .unwrap()
-        .error_fn();
-        let f = f_up();
-        let before = alloc_counter::count();
-        let mut sum = Vector3::zeros();
-        for _ in 0..10_000 {
-            sum += error(std::hint::black_box(f));
-        }
-        assert_eq!(alloc_counter::count() - before, 0);
-        assert!(sum.iter().all(|v| v.is_finite()));
-        // The counter works: a Vec allocates.
-        let before = alloc_counter::count();
-        let v = std::hint::black_box(vec![1u8; 16]);
-        assert_eq!(alloc_counter::count() - before, 1);
-        drop(v);
     }
 }

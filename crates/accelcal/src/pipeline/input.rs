@@ -1,0 +1,202 @@
+//! What a calibration reads: a raw log, a positions file, or several one-pose files, decided in
+//! the open (asked for, or from what the file holds, with the reason) and never changed by
+//! display options.
+
+use super::Messages;
+use crate::detect::stillness::{StillnessOptions, check_log_static};
+use crate::error::{Error, Result};
+use crate::io::log::{GYRO_NAMES, Log, LogFormat, TIME_NAMES, name_columns, read_log};
+use crate::io::table::find_in;
+use crate::io::{ReadOptions, Table};
+use crate::{Position, Positions};
+use std::path::{Path, PathBuf};
+
+/// What the input files are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputKind {
+    /// A raw log: a time series of readings, in which static intervals are detected.
+    Log,
+    /// A positions file: one row per static position (mean raw output).
+    Positions,
+    /// Several files, each the readings of one static pose: one position each.
+    Poses,
+}
+
+impl InputKind {
+    /// The kind in words ("a raw log", …).
+    pub fn words(self) -> &'static str {
+        match self {
+            InputKind::Log => "a raw log",
+            InputKind::Positions => "a positions file",
+            InputKind::Poses => "one static pose per file",
+        }
+    }
+
+    /// The kind's name as `--input` takes it (log, positions, poses).
+    pub fn name(self) -> &'static str {
+        match self {
+            InputKind::Log => "log",
+            InputKind::Positions => "positions",
+            InputKind::Poses => "poses",
+        }
+    }
+}
+
+impl std::str::FromStr for InputKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        [InputKind::Log, InputKind::Positions, InputKind::Poses]
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| Error::Data(format!("unknown input kind '{s}' (log, positions, poses)")))
+    }
+}
+
+/// A positions file holds one row per pose: beyond this many rows a CSV without a time or gyro
+/// column is a raw log whose time column is missing, and fitting it as positions would be
+/// silently wrong.
+pub const POSITIONS_MAX_ROWS: usize = 500;
+
+/// The kind of `inputs` and the reason. `asked` is the kind the user gave; `log_only` names an
+/// option given that only logs have (so the input is a log).
+pub fn decide(
+    inputs: &[PathBuf],
+    asked: Option<InputKind>,
+    log: &LogFormat,
+    log_only: Option<&str>,
+) -> Result<(InputKind, String)> {
+    match (asked, inputs) {
+        (Some(InputKind::Poses), _) => Ok((InputKind::Poses, "--input poses".to_string())),
+        (_, [_, _, ..]) => Err(Error::Data(
+            "several input files: give --input poses if each holds one static pose".into(),
+        )),
+        (Some(kind), _) => Ok((kind, format!("--input {}", kind.name()))),
+        (None, [path]) => guess(path, log, log_only),
+        (None, []) => Err(Error::Data("no input file".into())),
+    }
+}
+
+/// The kind of one file from what it holds.
+fn guess(path: &Path, log: &LogFormat, log_only: Option<&str>) -> Result<(InputKind, String)> {
+    if let Some(option) = log_only {
+        return Ok((InputKind::Log, format!("{option} was given")));
+    }
+    let head = Table::read_head(path, &log.read_options())?;
+    if !head.has_header {
+        return Ok((InputKind::Log, "it has no header".into()));
+    }
+    let mut columns = head.columns.clone();
+    name_columns(&head.file, &mut columns, true, log)?;
+    if let Some(t) = find_in(&head.file, &columns, TIME_NAMES)? {
+        return Ok((
+            InputKind::Log,
+            format!("it has a time column '{}'", columns[t]),
+        ));
+    }
+    if find_in(&head.file, &columns, GYRO_NAMES[0])?.is_some() {
+        return Ok((InputKind::Log, "it has gyroscope columns".into()));
+    }
+    let mut table = Table::read_with(path, &log.read_options())?;
+    table.columns = columns;
+    if table.len() > POSITIONS_MAX_ROWS {
+        return Err(Error::Data(format!(
+            "{}: {} rows without a time or gyroscope column look like a raw log, not a \
+             positions file (one row per pose, at most {POSITIONS_MAX_ROWS}): give the sampling \
+             rate with --rate HZ to read it as a log, or --input positions if every row really \
+             is one static pose",
+            head.file,
+            table.len()
+        )));
+    }
+    Ok((
+        InputKind::Positions,
+        format!("{} rows with a header and no time column", table.len()),
+    ))
+}
+
+/// One position per file of `inputs`, each a static pose: the mean and standard error of its
+/// samples. A pose whose samples are not still is an error naming the file; without times
+/// (no time column and no --rate) stillness cannot be judged, which is said.
+pub(super) fn poses(inputs: &[PathBuf], how: &LogFormat, say: &mut Messages) -> Result<Positions> {
+    let mut items = Vec::with_capacity(inputs.len());
+    let mut unchecked = Vec::new();
+    for path in inputs {
+        let (log, preamble) = crate::io::log::read_log_noted(path, how)?;
+        if let Some(note) = preamble.note(&log.file) {
+            say.warn(note);
+        }
+        if log.len() < 2 {
+            return Err(Error::File {
+                file: log.file.clone(),
+                message: "a pose needs at least two samples".into(),
+            });
+        }
+        if log.t.is_some() {
+            check_log_static(&log, &StillnessOptions::default())
+                .map_err(|e| Error::Data(format!("{e} — each file must hold one static pose")))?;
+        } else {
+            unchecked.push(log.file.clone());
+        }
+        let (n, se) = crate::detect::mean_and_se(&log.accel);
+        items.push(Position {
+            n,
+            se: Some(se),
+            known: None,
+        });
+    }
+    if !unchecked.is_empty() {
+        say.warn(format!(
+            "stillness not checked for {} (no time column: give --rate HZ to check it)",
+            unchecked.join(", ")
+        ));
+    }
+    Ok(Positions { items })
+}
+
+/// Reads a positions file with the reading options and their column names.
+pub(super) fn positions(path: &Path, log: &LogFormat) -> Result<Positions> {
+    crate::io::read_positions_with(
+        path,
+        &ReadOptions {
+            format: log.format,
+            skip_rows: log.skip_rows,
+        },
+        &log.columns,
+    )
+}
+
+/// Adds the gyroscope of a second file `path` to `log` (its first three value columns, read
+/// with the same layout options); the two must have the same timestamps.
+pub(super) fn with_gyro_log(mut log: Log, path: &Path, how: &LogFormat) -> Result<Log> {
+    let other = read_log(path, how)?;
+    let file = path.display().to_string();
+    if other.len() != log.len() {
+        return Err(Error::File {
+            file,
+            message: format!(
+                "{} samples, but the log {} has {}: the gyroscope file needs the same timestamps",
+                other.len(),
+                log.file,
+                log.len()
+            ),
+        });
+    }
+    if let (Some(t), Some(u)) = (&log.t, &other.t) {
+        let tol = 1e-6 * crate::io::log::median_step(t);
+        if let Some(j) = (0..t.len()).find(|&j| (t[j] - u[j]).abs() > tol) {
+            return Err(Error::Input {
+                file,
+                line: other.lines.get(j),
+                column: "t".into(),
+                message: format!(
+                    "time {} differs from the log's {} on line {}",
+                    u[j],
+                    t[j],
+                    log.lines.get(j)
+                ),
+            });
+        }
+    }
+    log.gyro = Some(other.accel);
+    Ok(log)
+}

@@ -1,0 +1,64 @@
+//! How to read a raw log, as options of every command that reads one (calibrate, record,
+//! noise).
+
+use std::path::PathBuf;
+
+/// How to read a raw log: shared by every command that reads one.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LogReadOptions {
+    /// Layout of a log: csv (with a header) or text (whitespace, no header).
+    #[arg(long)]
+    pub(crate) format: Option<accelcal::io::Format>,
+    /// Names for the log's columns in order (`-` skips one), e.g. t,ax,ay,az,wx,wy,wz.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) columns: Vec<String>,
+    /// Sampling rate in Hz, for a log without a time column.
+    #[arg(long)]
+    pub(crate) rate: Option<f64>,
+    /// Lines to skip before the table (header or first row); default: any lines of metadata
+    /// before it are found and skipped, and reported.
+    #[arg(long = "skip-rows")]
+    pub(crate) skip_rows: Option<usize>,
+}
+
+impl LogReadOptions {
+    /// The reading options of the library.
+    pub fn log_format(&self) -> accelcal::io::log::LogFormat {
+        accelcal::io::log::LogFormat {
+            format: self.format,
+            columns: self.columns.clone(),
+            rate: self.rate,
+            skip_rows: self.skip_rows,
+        }
+    }
+}
+
+/// Options of `accelcal calibrate` for raw logs.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LogOptions {
+    /// How to read the log.
+    #[command(flatten)]
+    pub(crate) read: LogReadOptions,
+    /// Length in seconds of the initial rest whose noise is the detector's reference
+    /// (default: the quietest part of the log).
+    #[arg(long = "init-static")]
+    pub(crate) init_static: Option<f64>,
+    /// Draw |a| − g of every interval before and after calibration into this SVG file.
+    #[arg(long)]
+    pub(crate) plot: Option<PathBuf>,
+    /// Print one line per static interval.
+    #[arg(long)]
+    pub(crate) verbose: bool,
+    /// Take the static positions from this column of section labels instead of detecting
+    /// them (imucal's `part`: x_p, x_a, …; or +x, -x, …), each with its nominal orientation,
+    /// e.g. for `--method turntable --model linear12` on a Ferraris session.
+    #[arg(long)]
+    pub(crate) sections: Option<String>,
+}
+
+impl LogOptions {
+    /// The reading options of the library.
+    pub fn log_format(&self) -> accelcal::io::log::LogFormat {
+        self.read.log_format()
+    }
+}
