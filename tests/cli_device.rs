@@ -2,8 +2,7 @@
 //! with gcc (`-std=c99 -Wall -Wextra -Werror -pedantic`), applied to raw readings and compared
 //! with `accelcal apply` on the same readings.
 
-use accelcal::calibration::{Calibration, FitSummary, Units};
-use accelcal::coefficients::{COUNT, Coefficients, Model, TABLE2};
+use accelcal::coefficients::{Coefficients, Model, TABLE2};
 use accelcal::model::forward;
 use nalgebra::Vector3;
 use rand::Rng;
@@ -16,20 +15,9 @@ use common::{accelcal, stderr};
 
 const G: f64 = 9.80655;
 
+/// A calibration file `name` in `dir` of `c` (raw unit: pulses, g = G).
 fn write_calibration(dir: &Path, name: &str, c: Coefficients, model: Model) {
-    let units = Units {
-        output_unit: "pulse".into(),
-        g_local: G,
-    };
-    let fit = FitSummary {
-        method: "lm".into(),
-        positions: 24,
-        runs: 1,
-        ..FitSummary::default()
-    };
-    let cal = Calibration::new(model, &units, c, [None; COUNT], fit);
-    let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();
-    std::fs::write(dir.join(name), text).unwrap();
+    common::write_calibration(&dir.join(name), c, model, "pulse", G);
 }
 
 /// 1 000 raw readings of sensor `c` under specific forces of random direction and 0.2–3 g.
@@ -188,7 +176,8 @@ fn fusion_api(array: &str, call: &str) -> String {
 }} FusionVector;
 typedef union {{
     float {array};
-    struct {{ float xx; float xy; float xz; float yx; float yy; float yz; float zx; float zy; float zz; }} element;
+    struct {{ float xx; float xy; float xz; float yx; float yy; float yz;
+             float zx; float zy; float zz; }} element;
 }} FusionMatrix;
 static inline FusionVector {call}(const FusionVector uncalibrated, const FusionMatrix misalignment,
                                   const FusionVector sensitivity, const FusionVector offset) {{
@@ -306,7 +295,8 @@ fn fusion_header_compiles_against_both_apis_and_matches_accelcal_apply() {
         }
         assert_eq!(rows, 15969, "{call}");
         eprintln!(
-            "{call}: largest relative error over 15 969 rows: accelerometer {worst_a:.2e}, gyroscope {worst_w:.2e}"
+            "{call}: largest relative error over 15 969 rows: accelerometer {worst_a:.2e}, \
+             gyroscope {worst_w:.2e}"
         );
         assert!(worst_a < 1e-6, "{call}: accelerometer {worst_a:e}");
         assert!(worst_w < 1e-5, "{call}: gyroscope {worst_w:e}");

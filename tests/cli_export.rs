@@ -155,26 +155,13 @@ fn px4_ids_slot_and_vehicle() {
 /// INS_ACCSCAL_X = 0.75) is refused without --force, naming the limits and the values.
 #[test]
 fn ardupilot_out_of_range_is_refused_without_force() {
-    use accelcal::calibration::{Calibration, FitSummary, Units};
     use accelcal::coefficients::{COUNT, Coefficients, Model};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let mut c = Coefficients([0.0; COUNT]);
     c.0[..3].copy_from_slice(&[9.81 / 0.75, 9.8, 9.83]);
     c.0[3] = 6.54 / c.0[0];
-    let units = Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    };
-    let fit = FitSummary {
-        method: "lm".into(),
-        positions: 24,
-        runs: 1,
-        ..FitSummary::default()
-    };
-    let cal = Calibration::new(Model::Gauge9, &units, c, [None; COUNT], fit);
-    let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();
-    fs::write(d.join("cal.json"), text).unwrap();
+    common::write_calibration(&d.join("cal.json"), c, Model::Gauge9, "m/s^2", 9.81);
     let args = [
         "export",
         "cal.json",

@@ -46,3 +46,29 @@ pub fn calibrate_imu0(dir: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(extra);
     accelcal(dir, &args)
 }
+
+/// Writes the calibration file `path`: coefficients `c` of `model` as a 24-position
+/// least-squares fit, raw unit `unit`, 1 g = `g_local` m/s².
+pub fn write_calibration(
+    path: &Path,
+    c: accelcal::coefficients::Coefficients,
+    model: accelcal::coefficients::Model,
+    unit: &str,
+    g_local: f64,
+) {
+    use accelcal::calibration::{Calibration, FitSummary, Units};
+    let units = Units {
+        output_unit: unit.into(),
+        g_local,
+    };
+    let fit = FitSummary {
+        method: "lm".into(),
+        positions: 24,
+        runs: 1,
+        ..FitSummary::default()
+    };
+    let std = [None; accelcal::coefficients::COUNT];
+    let cal = Calibration::new(model, &units, c, std, fit);
+    let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();
+    std::fs::write(path, text).unwrap();
+}
