@@ -65,7 +65,7 @@ def calibrate(
     rate: Optional[float] = None,
     unit: str = "pulse",
     g: float = 9.80655,
-    gyro_unit: str = "rad/s",
+    gyro_unit: str = "auto",
     model: str = "auto",
     method: str = "lm",
     positions: bool = False,

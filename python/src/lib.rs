@@ -312,7 +312,7 @@ fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
 
 /// Calibrates from a raw log (default) or from position means (`positions=True`).
 #[pyfunction]
-#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, gyro_unit="rad/s", model="auto", method="lm", positions=false))]
+#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, gyro_unit="auto", model="auto", method="lm", positions=false))]
 #[allow(clippy::too_many_arguments)]
 fn calibrate<'py>(
     py: Python<'py>,

@@ -80,9 +80,10 @@ pub struct GyroArgs {
     /// `t wx wy wz`, or the columns given by --columns).
     #[arg(long = "gyro-log")]
     gyro_log: Option<PathBuf>,
-    /// The gyroscope's raw unit: rad/s and deg/s give the start scale; any other name (count,
-    /// LSB, …) is recorded and the scale is searched for.
-    #[arg(long = "gyro-unit", default_value = "rad/s")]
+    /// The gyroscope's raw unit: auto (from the scale the turns give: rad/s, deg/s or count,
+    /// printed), rad/s, deg/s, a count's size (0.0175deg/s, 17.5mdps), or any name (count, …);
+    /// a named unit is checked against the fitted scale (docs/gyro.md).
+    #[arg(long = "gyro-unit", default_value = "auto")]
     gyro_unit: String,
 }
 

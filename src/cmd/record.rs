@@ -61,6 +61,12 @@ pub struct Args {
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
+    /// The gyroscope's raw unit, as for `calibrate` (auto: from the data).
+    #[arg(long = "gyro-unit", default_value = "auto")]
+    gyro_unit: String,
+    /// Calibrate the accelerometer only, even when the stream has a gyroscope.
+    #[arg(long = "no-gyro")]
+    no_gyro: bool,
     /// Print the session as JSON lines on stdout instead of text.
     #[arg(long)]
     json_events: bool,
@@ -369,6 +375,11 @@ fn later_command(a: &Args, init_s: f64) -> String {
     if let Some(m) = a.model {
         c.push_str(&format!(" --model {m}"));
     }
+    if a.no_gyro {
+        c.push_str(" --no-gyro");
+    } else if a.gyro_unit != "auto" {
+        c.push_str(&format!(" --gyro-unit {}", a.gyro_unit));
+    }
     c
 }
 
@@ -550,6 +561,8 @@ fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow:
         g_local: a.g_local,
     };
     options.model = a.model.map_or(ModelChoice::Auto, ModelChoice::Fixed);
+    options.gyro.unit = a.gyro_unit.clone();
+    options.gyro.enabled = !a.no_gyro;
     let show = Show {
         out: &a.out,
         plot: Some(plot),

@@ -16,6 +16,7 @@ pub mod fit;
 pub mod model;
 pub mod motion;
 pub mod so3;
+pub mod unit;
 
 pub use model::{GyroModel, unit_scale};
 
@@ -295,7 +296,9 @@ pub fn calibrate_gyro(
     let mut warnings = Vec::new();
     let motions = motion::motions(t, gyro, &rests, median_step(t), &mut warnings);
     let (bias, bias_sigma) = weighted_bias(&rests);
-    let k0 = start_scale(&opts.unit, &bias, &rests, &motions);
+    // The scale the turns give, whatever the unit says (unit.rs); the unit's only without turns.
+    let k0 = unit::data_scale(&bias, &rests, &motions)
+        .unwrap_or_else(|| start_scale(&opts.unit, &bias, &rests, &motions));
     let start = GyroModel {
         bias,
         ..GyroModel::ideal(k0)

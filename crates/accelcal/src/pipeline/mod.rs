@@ -34,8 +34,10 @@
 //! # Ok::<(), accelcal::Error>(())
 //! ```
 
+mod gyro;
 pub mod input;
 
+pub use gyro::{GOOD_AFTER_DEG, MAX_AFTER_DEG, MIN_GAIN, judge};
 pub use input::InputKind;
 
 use crate::calibration::{Calibration, Units};
@@ -172,7 +174,8 @@ pub struct GyroSettings {
     pub enabled: bool,
     /// A second file with the gyroscope and the same timestamps (imu_tk's layout).
     pub log: Option<PathBuf>,
-    /// The gyroscope's raw unit (rad/s, deg/s, count, …).
+    /// The gyroscope's raw unit: `auto` (from the data), rad/s, deg/s, a count's size such as
+    /// `0.0175deg/s`, or any name (count, LSB, …); see [`crate::gyro::unit::GyroUnit`].
     pub unit: String,
 }
 
@@ -181,7 +184,7 @@ impl Default for GyroSettings {
         GyroSettings {
             enabled: true,
             log: None,
-            unit: GyroOptions::default().unit,
+            unit: "auto".into(),
         }
     }
 }
@@ -630,12 +633,11 @@ fn sections(
         return Ok((cal, None, method, None));
     }
     let inv = Inverse::new(&cal.coefficients)?;
-    let out = calibrate_ferraris(&log, &labels, &inv, &o.gyro.unit, TurnAxes::Accelerometer)
-        .map_err(with_hint)?;
-    for w in &out.warnings {
-        say.warn(w.clone());
-    }
-    Ok((cal, Some(out), method, None))
+    let out = match calibrate_ferraris(&log, &labels, &inv, &o.gyro.unit, TurnAxes::Accelerometer) {
+        Ok(out) => gyro::checked(out, &o.gyro, say),
+        Err(e) => gyro::failed(e, say),
+    };
+    Ok((cal, out, method, None))
 }
 
 /// A raw log: detection, the automatic threshold and the weighted LM fit, then the
@@ -648,10 +650,18 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
                 .into(),
         ));
     }
-    let opts = DetectOptions {
+    // A slow turn during a pause fails the gyroscope's stillness test, but it costs the
+    // accelerometer nothing unless gravity's direction moves by more than the accelerometer
+    // resolves, which its own moving-mean test judges: its rests are found without the
+    // gyroscope's test, and only the gyroscope's fit leaves out the rests that fail it.
+    let mut opts = DetectOptions {
         init_static_s: o.init_static_s,
         ..DetectOptions::default()
     };
+    let gyro_test = opts.stillness.clone();
+    if log.gyro.is_some() {
+        opts.stillness.gyro_k = f64::INFINITY;
+    }
     let fixed = Coefficients([0.0; COUNT]);
     let got = match o.model.fixed() {
         Some(model) => calibrate_log(&log, &opts, model, &fixed, &o.units)?,
@@ -666,21 +676,55 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
     };
     let cal = checked(fit, say)?;
     let detection = detection(&got, &cal, &o.units)?;
+    let opts_detect = opts;
     let gyro = match log.gyro {
         Some(_) => {
             let opts = GyroOptions {
                 unit: o.gyro.unit.clone(),
                 ..GyroOptions::default()
             };
-            let out = calibrate_gyro_after(&log, &got, cal.model, &opts).map_err(with_hint)?;
-            for w in &out.warnings {
-                say.warn(w.clone());
+            let still = gyro_rests(&log, &got, &opts_detect, &gyro_test, say)?;
+            match calibrate_gyro_after(&log, &still, cal.model, &opts) {
+                Ok(out) => gyro::checked(out, &o.gyro, say),
+                Err(e) => gyro::failed(e, say),
             }
-            Some(out)
         }
         None => None,
     };
     Ok((cal, gyro, Method::Lm, Some(detection)))
+}
+
+/// The accelerometer's calibration `got` with only the rests that also pass the gyroscope's
+/// stillness test `test`, for the gyroscope's fit (a turn inside a "rest" would be taken for
+/// bias).
+fn gyro_rests(
+    log: &Log,
+    got: &LogCalibration,
+    detect: &DetectOptions,
+    test: &crate::detect::stillness::StillnessOptions,
+    say: &mut Messages,
+) -> Result<LogCalibration> {
+    use crate::detect::stillness::check_static_at;
+    let detector = crate::detect::Detector::new(log, detect)?;
+    let mut kept = Vec::with_capacity(got.intervals.len());
+    for iv in &got.intervals {
+        if check_static_at(log, iv.start..iv.end, detector.rest(), test)?.is_ok() {
+            kept.push(*iv);
+        }
+    }
+    let dropped = got.intervals.len() - kept.len();
+    if dropped > 0 {
+        say.note(format!(
+            "{dropped} of the accelerometer's {} rests fail the gyroscope's stillness test \
+             (a slow turn the accelerometer does not see): the gyroscope's fit uses the other {}",
+            got.intervals.len(),
+            kept.len()
+        ));
+    }
+    Ok(LogCalibration {
+        intervals: kept,
+        ..got.clone()
+    })
 }
 
 /// What the detector found, with |a| − g before and after calibration.
@@ -735,16 +779,4 @@ fn raw_norm_errors(readings: &[nalgebra::Vector3<f64>], units: &Units) -> Result
         .iter()
         .map(|n| (n.norm() / scale - 1.0) * units.g_local)
         .collect())
-}
-
-/// What to do when the gyroscope's part fails, in front of its error (of the same kind).
-const GYRO_HINT: &str =
-    "gyroscope calibration (give --no-gyro to calibrate the accelerometer alone)";
-
-fn with_hint(e: Error) -> Error {
-    match e {
-        Error::Data(m) => Error::Data(format!("{GYRO_HINT}: {m}")),
-        e if e.is_bad_input() => Error::Data(format!("{GYRO_HINT}: {e}")),
-        e => Error::Refused(format!("{GYRO_HINT}: {e}")),
-    }
 }

@@ -1,0 +1,157 @@
+//! The gyroscope's scale from the data (issue 20): whatever unit the user names, the turns
+//! between rests say how many raw units one rad/s is. Each turn moves gravity's direction by an
+//! angle the accelerometer sees; the integrated raw rate of the same turn, over that angle, is
+//! the scale. The unit named only names the output and is checked against the fitted scale.
+
+use super::GyroModel;
+use super::fit::direction_errors;
+use super::motion::{Motion, Rest};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// rad/s and deg/s must fit within this fraction of their scale (1 and 180/π raw units per
+/// rad/s); a datasheet's LSB size within the same.
+pub const UNIT_TOLERANCE: f64 = 0.05;
+
+/// A rest bias beyond this (°/s) is implausible for any gyroscope read in its declared unit.
+pub const MAX_BIAS_DEG_S: f64 = 2000.0;
+
+/// What `--gyro-unit` says.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GyroUnit {
+    /// Decided from the fitted scale: rad/s or deg/s when it is theirs, else counts.
+    Auto,
+    /// A unit whose scale is known (rad/s, deg/s, or a datasheet's LSB size such as
+    /// `0.0175deg/s`): its name and raw units per rad/s.
+    Known {
+        /// The unit as given.
+        name: String,
+        /// Raw units per rad/s.
+        scale: f64,
+    },
+    /// A unit named without its size (count, LSB, …).
+    Named(String),
+}
+
+impl GyroUnit {
+    /// The unit of `text`: `auto`, rad/s, deg/s (and their spellings), a number followed by
+    /// deg/s, mdps or rad/s (the size of one count), or any other name.
+    pub fn parse(text: &str) -> GyroUnit {
+        let t = text.trim();
+        if t == "auto" {
+            return GyroUnit::Auto;
+        }
+        if let Some(scale) = super::unit_scale(t) {
+            return GyroUnit::Known {
+                name: t.to_string(),
+                scale,
+            };
+        }
+        // The size of one count in a unit of rate ("mdps" before "dps", which it ends with).
+        let per_count = [
+            ("mdps", PI / 180.0 / 1000.0),
+            ("deg/s", PI / 180.0),
+            ("dps", PI / 180.0),
+            ("rad/s", 1.0),
+        ];
+        for (suffix, rad_s) in per_count {
+            if let Some(number) = t.strip_suffix(suffix)
+                && let Ok(size) = number.trim().parse::<f64>()
+                && size > 0.0
+                && size.is_finite()
+            {
+                return GyroUnit::Known {
+                    name: t.to_string(),
+                    scale: 1.0 / (size * rad_s),
+                };
+            }
+        }
+        GyroUnit::Named(t.to_string())
+    }
+}
+
+/// The unit the scale `k` (raw units per rad/s) implies, in words: rad/s or deg/s when it is
+/// theirs within [`UNIT_TOLERANCE`], else counts with the size of one ("17.5 mdps per count").
+pub fn implied_unit(k: f64) -> String {
+    let deg = 180.0 / PI;
+    if (k - 1.0).abs() <= UNIT_TOLERANCE {
+        "rad/s".into()
+    } else if (k / deg - 1.0).abs() <= UNIT_TOLERANCE {
+        "deg/s".into()
+    } else {
+        let mdps = 1000.0 * deg / k;
+        format!("counts of {} mdps per count", significant(mdps, 3))
+    }
+}
+
+/// `v` with `digits` significant digits (at least the integer part).
+pub fn significant(v: f64, digits: i32) -> String {
+    let decimals = (digits - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// The start scale (raw units per rad/s) of the fit, from the turns: the median over turns of
+/// the integrated raw rate over the rotation angle that gravity's change implies, refined to the
+/// common scale that best predicts the turns. None when no turn tells it (too few turns, or all
+/// about gravity).
+pub fn data_scale(bias: &Vector3<f64>, rests: &[Rest], motions: &[Motion]) -> Option<f64> {
+    let mut ratios: Vec<f64> = motions
+        .iter()
+        .filter_map(|mo| turn_ratio(bias, &rests[mo.from], &rests[mo.from + 1], mo))
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[ratios.len() / 2];
+    let cost = |ln_k: f64| -> f64 {
+        let model = GyroModel {
+            bias: *bias,
+            ..GyroModel::ideal(ln_k.exp())
+        };
+        direction_errors(&model, rests, motions)
+            .map(|e| e.iter().map(|x| x * x).sum())
+            .unwrap_or(f64::INFINITY)
+    };
+    Some(golden_min(cost, median.ln() - 0.5, median.ln() + 0.5).exp())
+}
+
+/// One turn's raw units per rad/s: its integrated rate ρ as a rotation vector of angle φ about
+/// n turns gravity's direction u by θ with cos θ = cos φ + (1 − cos φ)(n·u)²; solved for φ.
+/// None when the turn is too small or too close to a rotation about gravity to tell.
+fn turn_ratio(bias: &Vector3<f64>, from: &Rest, to: &Rest, mo: &Motion) -> Option<f64> {
+    let rho: Vector3<f64> = mo.increments(bias).sum();
+    let size = rho.norm();
+    if !(size > 0.0) {
+        return None;
+    }
+    let c = (rho / size).dot(&from.up);
+    let off = 1.0 - c * c;
+    let cos_theta = from.up.dot(&to.up).clamp(-1.0, 1.0);
+    // Turns mostly about gravity move it too little for the angle, and small turns are noise.
+    if off < 0.25 || cos_theta > 20f64.to_radians().cos() {
+        return None;
+    }
+    let cos_phi = ((cos_theta - c * c) / off).clamp(-1.0, 1.0);
+    Some(size / cos_phi.acos())
+}
+
+/// The minimum of `f` on [a, b] by golden-section search (40 steps leave 4e-9 of the
+/// interval: ln k to 4e-9, far below what the fit then adjusts).
+fn golden_min(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..40 {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}
