@@ -25,6 +25,7 @@
 
 pub mod choose;
 pub mod stillness;
+pub mod window;
 
 pub use choose::{KTrial, LogCalibration, calibrate_log, calibrate_log_auto};
 
@@ -35,6 +36,7 @@ use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::collections::HashMap;
 use stillness::{RestNoise, StillnessOptions, check_static_at, rest_noise};
+use window::WindowSums;
 
 /// The smallest ς reference, relative to (1 g)²: sixteen f32 epsilons, the rounding of the
 /// f32 activity series.
@@ -146,40 +148,28 @@ struct Activity {
     reference: f64,
 }
 
-/// Calls `each(i, sum, sum of squares)` for every window of 2·half + 1 samples centred on a
-/// sample i that does not span a gap, with the sums of the samples offset by the first one (so
-/// that they do not cancel catastrophically). Running sums, recomputed exactly every 4096
-/// windows so that rounding cannot accumulate: O(n) whatever the window, and no memory per
-/// sample.
+/// Calls `each(i, sums)` for every window of 2·half + 1 samples centred on a sample i that
+/// does not span a gap, with the window's running sums ([`window::WindowSums`]): O(n) whatever
+/// the window, and no memory per sample.
 fn sliding(
     samples: &[Vector3<f64>],
     half: usize,
     gaps: &[usize],
-    mut each: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+    mut each: impl FnMut(usize, &WindowSums),
 ) {
     let n = samples.len();
     if n < 2 * half + 1 {
         return;
     }
-    let offset = samples[0];
-    let d = |j: usize| samples[j] - offset;
-    let exact = |lo: usize, hi: usize| {
-        (lo..hi).fold((Vector3::zeros(), Vector3::zeros()), |(s1, s2), j| {
-            let x = d(j);
-            (s1 + x, s2 + x.component_mul(&x))
-        })
-    };
-    let (mut s1, mut s2) = exact(0, 2 * half + 1);
+    let mut sums = WindowSums::of(&samples[..2 * half + 1]);
     let mut next_gap = 0;
     for i in half..n - half {
         let (lo, hi) = (i - half, i + half + 1);
         if i > half {
-            if (i - half).is_multiple_of(4096) {
-                (s1, s2) = exact(lo, hi);
-            } else {
-                let (old, new) = (d(lo - 1), d(hi - 1));
-                s1 += new - old;
-                s2 += new.component_mul(&new) - old.component_mul(&old);
+            sums.pop(&samples[lo - 1]);
+            sums.push(&samples[hi - 1]);
+            if sums.stale() {
+                sums = WindowSums::of(&samples[lo..hi]);
             }
         }
         // A gap lies between samples g − 1 and g; the window lo..hi spans it if lo < g < hi.
@@ -189,25 +179,21 @@ fn sliding(
         if next_gap < gaps.len() && gaps[next_gap] < hi {
             continue;
         }
-        each(i, s1, s2);
+        each(i, &sums);
     }
 }
 
 /// ς (norm of the per-axis variances over the window of 2·half + 1 samples centred on each
 /// sample); +∞ where there is no such window.
 fn activity_series(samples: &[Vector3<f64>], half: usize, gaps: &[usize]) -> Vec<f32> {
-    let w = (2 * half + 1) as f64;
     let mut sigma = vec![f32::INFINITY; samples.len()];
-    sliding(samples, half, gaps, |i, s1, s2| {
-        sigma[i] = window_sigma(s1, s2, w)
-    });
+    sliding(samples, half, gaps, |i, sums| sigma[i] = window_sigma(sums));
     sigma
 }
 
-/// ς of a window of `w` samples from its sums (offset) and sums of squares.
-fn window_sigma(s1: Vector3<f64>, s2: Vector3<f64>, w: f64) -> f32 {
-    let var = (s2 - s1.component_mul(&s1) / w) / (w - 1.0);
-    var.map(|v| v.max(0.0)).norm() as f32
+/// ς of a window, in f32.
+fn window_sigma(sums: &WindowSums) -> f32 {
+    sums.sigma().unwrap_or(f64::INFINITY) as f32
 }
 
 /// The gyroscope's activity, one byte a sample: its ς is not kept, only how many of the
@@ -237,10 +223,9 @@ impl GyroActivity {
         let none = u8::try_from(ks.len()).map_err(|_| {
             Error::Data("the detector takes at most 255 threshold factors k".into())
         })?;
-        let w = (2 * half + 1) as f64;
         let mut level = vec![none; gyro.len()];
-        sliding(gyro, half, gaps, |i, s1, s2| {
-            let sigma = f64::from(window_sigma(s1, s2, w));
+        sliding(gyro, half, gaps, |i, sums| {
+            let sigma = f64::from(window_sigma(sums));
             level[i] = ks.iter().take_while(|&&k| sigma >= k * reference).count() as u8;
         });
         Ok(GyroActivity {
@@ -394,11 +379,9 @@ impl<'a> Detector<'a> {
         let gyro = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
             (Some(g), Some(bias), Some(sd)) => {
                 // A window that turns faster than GYRO_K rest deviations is not quiet at any k.
-                let w = (2 * half + 1) as f64;
-                let offset = g[0];
                 let limit = opts.stillness.gyro_k;
-                sliding(g, half, &gaps, |i, s1, _| {
-                    let mean = s1 / w + offset;
+                sliding(g, half, &gaps, |i, sums| {
+                    let mean = sums.mean().unwrap_or(*bias);
                     let turning = (0..3)
                         .any(|a| (mean[a] - bias[a]).abs() > limit * sd[a].max(f64::MIN_POSITIVE));
                     if turning {
@@ -414,11 +397,11 @@ impl<'a> Detector<'a> {
                     // log then costs no memory per sample here.
                     let stride = (n / 1_000_000).max(1);
                     let mut rests: Vec<f32> = Vec::new();
-                    sliding(g, half, &gaps, |i, s1, s2| {
+                    sliding(g, half, &gaps, |i, sums| {
                         if i.is_multiple_of(stride)
                             && f64::from(accel.sigma[i]) < k_min * accel.reference
                         {
-                            rests.push(window_sigma(s1, s2, w));
+                            rests.push(window_sigma(sums));
                         }
                     });
                     if let Some(r) = quantile(rests, 0.5).filter(|r| *r > 0.0) {

@@ -9,6 +9,7 @@
 //! (6 faces, 12 edges, 8 corners of a cube around the sensor) that its specific force points
 //! to is not covered yet, so the poses spread over the sphere.
 
+use crate::detect::window::WindowSums;
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -176,6 +177,8 @@ enum State {
 pub struct Guide {
     opts: GuideOptions,
     window: VecDeque<(f64, Vector3<f64>)>,
+    /// The running sums of `window`: ς in O(1) a sample at any rate.
+    sums: WindowSums,
     /// ς of every full window of the initial rest.
     rest_sigmas: Vec<f64>,
     rest_samples: Vec<Vector3<f64>>,
@@ -196,6 +199,7 @@ impl Guide {
             directions,
             opts,
             window: VecDeque::new(),
+            sums: WindowSums::default(),
             rest_sigmas: Vec::new(),
             rest_samples: Vec::new(),
             sigma_ref: None,
@@ -246,16 +250,7 @@ impl Guide {
         if n < 3 || t1 - t0 < self.opts.window_s * (n as f64 - 1.0) / n as f64 {
             return None;
         }
-        let first = self.window[0].1;
-        let (mut s1, mut s2) = (Vector3::zeros(), Vector3::zeros());
-        for (_, x) in &self.window {
-            let d = x - first;
-            s1 += d;
-            s2 += d.component_mul(&d);
-        }
-        let w = n as f64;
-        let var = (s2 - s1.component_mul(&s1) / w) / (w - 1.0);
-        Some(var.map(|v| v.max(0.0)).norm())
+        self.sums.sigma()
     }
 
     /// A countdown event when the whole second left changes.
@@ -276,12 +271,15 @@ impl Guide {
     pub fn push(&mut self, t: f64, accel: Vector3<f64>) -> Vec<Event> {
         let mut events = Vec::new();
         self.window.push_back((t, accel));
-        while self
-            .window
-            .front()
-            .is_some_and(|(t0, _)| t - t0 > self.opts.window_s)
+        self.sums.push(&accel);
+        while let Some((t0, old)) = self.window.front().copied()
+            && t - t0 > self.opts.window_s
         {
             self.window.pop_front();
+            self.sums.pop(&old);
+        }
+        if self.sums.stale() {
+            self.sums = WindowSums::of(self.window.iter().map(|(_, x)| x));
         }
         let sigma = self.sigma();
         let moving = match (sigma, self.sigma_ref) {
