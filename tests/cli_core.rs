@@ -142,8 +142,8 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
             .chain((0..m).map(|j| format!("{},{},{}\n", j % 2, (j % 3) as f64 - 1.0, 1 - j % 2)))
             .collect()
     };
-    // 12 ≤ m < 15 = p + 3: enough to solve, too few to estimate the noise.
-    // gauge12 asked for at 13 positions (auto would take gauge9 there).
+    // 13 rows in 6 distinct orientations: gauge12 asked for, but a named model needs p + 1
+    // distinct ones.
     std::fs::write(d.join("few.csv"), rows(13)).unwrap();
     let o = accelcal(
         d,
@@ -158,12 +158,33 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("13 positions are too few for 12 free coefficients"),
+        stderr(&o).contains("6 distinct orientations (of 13 positions) are too few for gauge12"),
         "{}",
         stderr(&o)
     );
     // m < p: the rank error names what the data cannot fix.
-    expect_bad_input(d, "fewer.csv", &rows(10), "cannot determine");
+    std::fs::write(d.join("fewer.csv"), rows(10)).unwrap();
+    let o = accelcal(
+        d,
+        &[
+            "calibrate",
+            "fewer.csv",
+            "--model",
+            "gauge12",
+            "--out",
+            "c.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot determine"), "{}", stderr(&o));
+    // --model auto counts distinct orientations: 10 rows hold 6.
+    let o = accelcal(d, &["calibrate", "fewer.csv", "--out", "c.json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("6 distinct orientations among the 10 positions are too few"),
+        "{}",
+        stderr(&o)
+    );
     let same: String = std::iter::once("ax,ay,az\n".to_string())
         .chain((0..30).map(|j| {
             if j % 2 == 0 {
@@ -173,7 +194,15 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
             }
         }))
         .collect();
-    expect_bad_input(d, "same.csv", &same, "cannot determine");
+    // Two orientations repeated 15 times (within 3 mg) are two, however many rows.
+    std::fs::write(d.join("same.csv"), &same).unwrap();
+    let o = accelcal(d, &["calibrate", "same.csv", "--out", "c.json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 distinct orientations among the 30 positions are too few"),
+        "{}",
+        stderr(&o)
+    );
     let o = accelcal(d, &["calibrate", "nowhere.csv", "--out", "c.json"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("nowhere.csv"));

@@ -144,7 +144,9 @@ fn bad_logs_are_clear_errors_with_exit_code_2() {
     assert_eq!(o.status.code(), Some(1));
     let e = text(&o.stderr);
     assert!(
-        e.contains("too few static intervals") && e.contains("k=2: 1") && e.contains(" 1. 0.0"),
+        e.contains("too few distinct orientations")
+            && e.contains("k=2: 1")
+            && e.contains(" 1. 0.0"),
         "{e}"
     );
     assert!(!cal.exists());

@@ -81,6 +81,11 @@ pub struct Args {
     /// printed).
     #[arg(long, value_enum)]
     input: Option<InputKind>,
+    /// With --input poses: the known orientation of each file, in order (+x,-x,+y,…: the axis
+    /// that points up), for the turntable method. Default: from the file names when every one
+    /// says it (x_up, z_down, +x, xp, xn, …).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    orientations: Vec<String>,
     /// The coefficients to fit: auto (default), gauge12, gauge9, scale-bias, paper15 or
     /// linear12.
     #[arg(long)]
@@ -134,7 +139,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             super::calibrate_input::positions(&a.inputs[0], &how)?,
             "positions",
         ),
-        InputKind::Poses => (super::calibrate_input::poses(&a.inputs, &how)?, "poses"),
+        InputKind::Poses => (
+            super::calibrate_input::poses(&a.inputs, &how, &a.orientations)?,
+            "poses",
+        ),
     };
     let units = Units {
         output_unit: a.unit.clone(),
@@ -164,7 +172,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 Some(m) => m,
                 // Sections come from a log: K2 is not identifiable from a handful of poses.
                 None if a.log.sections.is_some() => Model::Gauge9,
-                None => auto_positions_model(positions.len(), what)?,
+                None => auto_positions_model(&positions, what)?,
             };
             calibrate_lm(&positions, model, &Coefficients([0.0; COUNT]), &units).map_err(
                 |e| match (&e, positions.known().is_some()) {
@@ -203,11 +211,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let cal = &outcome.calibration;
     refuse_implausible(cal)?;
-    if !cal.not_identifiable.is_empty() {
-        warn(&format!(
-            "not identifiable from this data (1σ larger than the value): {}",
-            cal.not_identifiable_names().join(", ")
-        ));
+    if let Some(w) = cal.not_identifiable_warning() {
+        warn(&w);
     }
     let gyro = match &a.log.sections {
         Some(column) => {
@@ -229,9 +234,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The model `m` positions can carry by LM, with a warning when it is not gauge12.
-fn auto_positions_model(m: usize, what: &str) -> anyhow::Result<Model> {
-    let (model, warning) = accelcal::solve::auto_positions_model(m, what)?;
+/// The model the positions' distinct orientations can carry by LM, with a warning when it is
+/// not gauge12.
+fn auto_positions_model(positions: &accelcal::Positions, what: &str) -> anyhow::Result<Model> {
+    let m = positions.distinct_orientations();
+    let what = if m < positions.len() {
+        format!("distinct orientations among the {} {what}", positions.len())
+    } else {
+        what.to_string()
+    };
+    let (model, warning) = accelcal::solve::auto_positions_model(m, &what)?;
     if let Some(w) = warning {
         warn(&w);
     }
@@ -280,6 +292,9 @@ fn check_arguments(a: &Args) -> anyhow::Result<Outputs> {
         return usage(
             "--plot draws the detected static intervals of a raw log; --sections has none",
         );
+    }
+    if !a.orientations.is_empty() && a.input != Some(InputKind::Poses) {
+        return usage("--orientations names the pose of each file of --input poses");
     }
     if a.json && a.out.as_os_str() == "-" {
         return usage("--out - already prints the calibration on standard output: drop --json");
@@ -358,6 +373,11 @@ pub struct LogOptions {
     /// (default: the quietest part of the log).
     #[arg(long = "init-static")]
     pub(crate) init_static: Option<f64>,
+    /// Shortest rest to look for, in seconds: where the detector's 1 s window finds no rest, a
+    /// window this long looks again for brief pauses (docs/logs.md). Default: 0.25 s, and only
+    /// when the 1 s window finds fewer than 12 distinct orientations.
+    #[arg(long = "min-rest")]
+    pub(crate) min_rest: Option<f64>,
     /// Draw |a| − g of every interval before and after calibration into this SVG file.
     #[arg(long)]
     pub(crate) plot: Option<PathBuf>,
@@ -385,6 +405,8 @@ impl LogOptions {
             Some("--rate")
         } else if self.init_static.is_some() {
             Some("--init-static")
+        } else if self.min_rest.is_some() {
+            Some("--min-rest")
         } else if self.read.format == Some(accelcal::io::Format::Text) {
             Some("--format text")
         } else {
@@ -399,16 +421,19 @@ pub(crate) fn is_ms2(unit: &str) -> bool {
 }
 
 /// |N|·g/K̄ − g (m/s²) of raw readings "before calibration": the raw norm itself when the unit
-/// is m/s², else scaled by the mean of the data-derived scale factors.
+/// is m/s², else scaled by the nominal scale K̄, the median |N| (1 g).
 pub(crate) fn raw_norm_errors(
     readings: &[nalgebra::Vector3<f64>],
     units: &Units,
 ) -> anyhow::Result<Vec<f64>> {
+    // In another unit only the nominal scale is known before the fit: the median |N| is 1 g
+    // (a per-axis scale from the extremes would be wrong for poses that miss an axis).
     let scale = if is_ms2(&units.output_unit) {
         units.g_local
     } else {
-        let start = accelcal::solve::data_start(readings, &Coefficients([0.0; COUNT]))?;
-        start.k().mean()
+        let mut norms: Vec<f64> = readings.iter().map(|n| n.norm()).collect();
+        norms.sort_by(f64::total_cmp);
+        norms.get(norms.len() / 2).copied().unwrap_or(f64::NAN)
     };
     Ok(readings
         .iter()
@@ -460,8 +485,16 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
         output_unit: a.unit.clone(),
         g_local: a.g_local,
     };
+    if let Some(s) = a.log.min_rest
+        && !(s > 0.0 && s.is_finite())
+    {
+        return usage(format!(
+            "--min-rest must be a positive number of seconds, not {s}"
+        ));
+    }
     let opts = DetectOptions {
         init_static_s: a.log.init_static,
+        min_rest_s: a.log.min_rest,
         ..DetectOptions::default()
     };
     let fixed = Coefficients([0.0; COUNT]);
@@ -474,11 +507,8 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
     }
     let cal = &got.outcome.calibration;
     refuse_implausible(cal)?;
-    if !cal.not_identifiable.is_empty() {
-        warn(&format!(
-            "not identifiable from this data (1σ larger than the value): {}",
-            cal.not_identifiable_names().join(", ")
-        ));
+    if let Some(w) = cal.not_identifiable_warning() {
+        warn(&w);
     }
     let readings: Vec<_> = got.intervals.iter().map(|i| i.mean).collect();
     let before = raw_norm_errors(&readings, &units)?;

@@ -2,10 +2,10 @@
 //! decided in the open (`--input`, or from what the file holds, printed) and never changed by
 //! display options such as `--verbose` or `--plot`.
 
+use accelcal::Positions;
 use accelcal::io::log::{GYRO_NAMES, LogFormat, TIME_NAMES, name_columns};
 use accelcal::io::table::find_in;
 use accelcal::io::{ReadOptions, Table};
-use accelcal::{Position, Positions};
 use std::path::{Path, PathBuf};
 
 /// What the input files are.
@@ -112,46 +112,18 @@ fn guess(
     ))
 }
 
-/// One position per file of `inputs`, each a static pose: the mean and standard error of its
-/// samples. A pose whose samples are not still is an error naming the file; without times
-/// (no time column and no --rate) stillness cannot be judged, which is said.
-pub fn poses(inputs: &[PathBuf], how: &LogFormat) -> anyhow::Result<Positions> {
-    use accelcal::detect::stillness::{StillnessOptions, check_log_static};
-    let mut items = Vec::with_capacity(inputs.len());
-    let mut unchecked = Vec::new();
-    for path in inputs {
-        let (log, preamble) = accelcal::io::log::read_log_noted(path, how)?;
-        if let Some(note) = preamble.note(&log.file) {
-            crate::output::warn(&note);
-        }
-        if log.len() < 2 {
-            return Err(accelcal::Error::File {
-                file: log.file.clone(),
-                message: "a pose needs at least two samples".into(),
-            }
-            .into());
-        }
-        if log.t.is_some() {
-            check_log_static(&log, &StillnessOptions::default()).map_err(|e| {
-                accelcal::Error::Data(format!("{e} — each file must hold one static pose"))
-            })?;
-        } else {
-            unchecked.push(log.file.clone());
-        }
-        let (n, se) = accelcal::detect::mean_and_se(&log.accel);
-        items.push(Position {
-            n,
-            se: Some(se),
-            known: None,
-        });
+/// One position per file of `inputs`, each a static pose ([`accelcal::io::poses`]), with
+/// known orientations from `orientations` or the file names; its notes printed.
+pub fn poses(
+    inputs: &[PathBuf],
+    how: &LogFormat,
+    orientations: &[String],
+) -> anyhow::Result<Positions> {
+    let poses = accelcal::io::poses::read_poses(inputs, how, orientations)?;
+    for note in &poses.notes {
+        crate::output::warn(note);
     }
-    if !unchecked.is_empty() {
-        crate::output::warn(&format!(
-            "stillness not checked for {} (no time column: give --rate HZ to check it)",
-            unchecked.join(", ")
-        ));
-    }
-    Ok(Positions { items })
+    Ok(poses.positions)
 }
 
 /// Reads a positions file with the reading options and `--columns`.

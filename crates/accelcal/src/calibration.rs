@@ -40,7 +40,8 @@ pub struct Calibration {
     pub std: [Option<f64>; COUNT],
     /// Canonical indices of the coefficients the model held fixed.
     pub fixed: Vec<usize>,
-    /// Canonical indices of coefficients whose 1σ exceeds their magnitude.
+    /// Canonical indices of coefficients whose 1σ is large in physical terms
+    /// ([`crate::gauge::loose_limit`]: 1 % of scale, 10 mg of bias, 10 mrad of misalignment).
     pub not_identifiable: Vec<usize>,
     /// How the fit went.
     pub fit: FitSummary,
@@ -97,5 +98,30 @@ impl Calibration {
     /// Names of the coefficients that are not identifiable.
     pub fn not_identifiable_names(&self) -> Vec<&'static str> {
         self.not_identifiable.iter().map(|&k| NAMES[k]).collect()
+    }
+
+    /// The warning to print when some coefficients are not identifiable: each with its 1σ in
+    /// physical terms, against the limit, and what to do.
+    pub fn not_identifiable_warning(&self) -> Option<String> {
+        if self.not_identifiable.is_empty() {
+            return None;
+        }
+        let each: Vec<String> = self
+            .not_identifiable
+            .iter()
+            .map(|&k| {
+                format!(
+                    "{} ± {}",
+                    NAMES[k],
+                    crate::gauge::std_in_words(&self.coefficients, &self.std, k)
+                )
+            })
+            .collect();
+        Some(format!(
+            "not identifiable from this data (1σ above 1 % of a scale factor, 10 mg of bias or \
+             10 mrad of misalignment): {}. Add still poses in other directions, or fit a \
+             smaller --model",
+            each.join(", ")
+        ))
     }
 }

@@ -2,7 +2,7 @@
 //! coefficient set into the upper-triangular gauge, covariance and Cramér–Rao bounds, and the rank
 //! check that names unobservable coefficients.
 
-use crate::coefficients::{COUNT, Coefficients, NAMES};
+use crate::coefficients::{COUNT, Category, Coefficients, NAMES};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
 /// RQ decomposition M = R·Q of a 3×3 matrix: R upper-triangular with positive diagonal, Q
@@ -193,7 +193,30 @@ pub fn crlb(info: &Information, noise_g: f64) -> [Option<f64>; COUNT] {
     info.std(4.0 * noise_g * noise_g)
 }
 
-/// Coefficients whose 1σ exceeds their own magnitude: not identifiable from this data.
+/// A coefficient is not identifiable when its 1σ is larger than this, in physical terms: 1 %
+/// of the axis's scale factor (for K, and for K2 per g²), 10 mg of bias, 10 mrad (0.57°) of
+/// misalignment. That is what an uncalibrated MEMS accelerometer is typically off by, so a 1σ
+/// beyond it means the data did not fix the coefficient. A 1σ is never judged against the
+/// value itself: a good sensor's biases and misalignments are near zero.
+pub const LOOSE_SCALE: f64 = 0.01;
+/// See [`LOOSE_SCALE`] (g).
+pub const LOOSE_BIAS_G: f64 = 0.01;
+/// See [`LOOSE_SCALE`] (rad).
+pub const LOOSE_MISALIGNMENT: f64 = 0.01;
+
+/// The largest 1σ of coefficient `k` that counts as identified ([`LOOSE_SCALE`]), in its own
+/// unit, with `c` the fitted coefficients (for the scale factors).
+pub fn loose_limit(c: &Coefficients, k: usize) -> f64 {
+    match Category::of(k) {
+        Category::Scale => LOOSE_SCALE * c.0[k].abs(),
+        Category::Bias => LOOSE_BIAS_G,
+        Category::Misalignment => LOOSE_MISALIGNMENT,
+        Category::Quadratic => LOOSE_SCALE * c.0[k - crate::coefficients::K2].abs(),
+    }
+}
+
+/// Coefficients whose 1σ is large in physical terms ([`loose_limit`]), or unknown: not
+/// identifiable from this data.
 pub fn not_identifiable(
     c: &Coefficients,
     std: &[Option<f64>; COUNT],
@@ -202,10 +225,27 @@ pub fn not_identifiable(
     free.iter()
         .copied()
         .filter(|&k| match std[k] {
-            Some(s) => s > c.0[k].abs(),
+            Some(s) => !(s <= loose_limit(c, k)),
             None => true,
         })
         .collect()
+}
+
+/// The 1σ of coefficient `k` in words a user can act on: % of the scale factor, mg of bias,
+/// mrad of misalignment ("unknown" when it cannot be computed).
+pub fn std_in_words(c: &Coefficients, std: &[Option<f64>; COUNT], k: usize) -> String {
+    let Some(s) = std[k] else {
+        return "unknown (not observable)".into();
+    };
+    match Category::of(k) {
+        Category::Scale => format!("{:.2} %", 100.0 * s / c.0[k].abs()),
+        Category::Bias => format!("{:.1} mg", 1e3 * s),
+        Category::Misalignment => format!("{:.1} mrad", 1e3 * s),
+        Category::Quadratic => format!(
+            "{:.2} % per g²",
+            100.0 * s / c.0[k - crate::coefficients::K2].abs()
+        ),
+    }
 }
 
 #[cfg(test)]

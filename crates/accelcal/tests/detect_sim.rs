@@ -140,7 +140,7 @@ fn a_log_without_motion_is_an_error_with_the_counts_at_each_k() {
     s.static_s = vec![60.0];
     let sim = simulate_log(&truth(), &s, &mut noise_rng(7, 0));
     let e = calibrate(&sim.log).unwrap_err().to_string();
-    assert!(e.contains("too few static intervals"), "{e}");
+    assert!(e.contains("too few distinct orientations"), "{e}");
     assert!(e.contains("k=2: 1") && e.contains("k=10: 1"), "{e}");
 }
 
@@ -177,7 +177,12 @@ fn a_time_gap_is_warned_about_and_splits_the_rest() {
     assert!(
         got.intervals
             .iter()
-            .all(|i| !(i.t_start < t_gap - 1.0 && i.t_end > t_gap))
+            .all(|i| !(i.t_start < t_gap - 1.0 && i.t_end > t_gap)),
+        "gap at {t_gap}: {:?}",
+        got.intervals
+            .iter()
+            .map(|i| (i.t_start, i.t_end))
+            .collect::<Vec<_>>()
     );
 }
 
@@ -311,7 +316,7 @@ mod never_at_rest {
         );
         println!("{e}");
         assert!(
-            e.contains("never rests") || e.contains("too few static intervals"),
+            e.contains("never rests") || e.contains("too few distinct orientations"),
             "{e}"
         );
     }
@@ -389,7 +394,7 @@ mod few_poses {
         let text = e.to_string();
         println!("{text}");
         assert!(matches!(e, accelcal::Error::Refused(_)));
-        assert!(text.contains("too few static intervals"), "{text}");
+        assert!(text.contains("too few distinct orientations"), "{text}");
         assert_eq!(text.matches("gravity along").count(), 7, "{text}");
         assert!(text.contains("Directions with no pose yet"), "{text}");
     }

@@ -199,11 +199,13 @@ fn paper15_warns_and_marks_the_rotations_not_identifiable() {
 #[test]
 fn too_few_and_degenerate_positions_are_clear_errors() {
     let zero = Coefficients([0.0; COUNT]);
-    let few = noise_free(&paper24()[..14]);
+    // As many positions as coefficients: nothing left to judge the fit by (p + 1 is the
+    // fewest; p + 3 is --model auto's margin).
+    let few = noise_free(&paper24()[..12]);
     let e = lm::fit(&few, Model::Gauge12, &zero)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("at least 15"), "{e}");
+    assert!(e.contains("at least 13"), "{e}");
     // Two orientations repeated: far too little spread to fix 12 coefficients.
     let same: Vec<_> = (0..30)
         .map(|j| {

@@ -25,6 +25,10 @@ pub struct KTrial {
     pub k: f64,
     /// Static intervals kept at this k.
     pub intervals: usize,
+    /// How many distinct orientations they hold (what the "needs N" rules count).
+    pub orientations: usize,
+    /// How many of the six axis directions ±x, ±y, ±z they have a pose near (30°).
+    pub axes: usize,
     /// Intervals dropped because an axis was stuck at full scale.
     pub stuck: usize,
     /// Σδ²/(m − p) of the fit (g⁴), when there was one.
@@ -150,11 +154,26 @@ pub fn missing_directions(intervals: &[Interval]) -> Vec<String> {
         .collect()
 }
 
+/// How many of the six axis directions (±x, ±y, ±z) have a pose within 30° among `intervals`:
+/// the poses that fix the axes' scale factors and biases apart.
+pub fn axes_covered(intervals: &[Interval]) -> usize {
+    let missing = missing_directions(intervals);
+    6 - missing.iter().filter(|d| !d.starts_with('(')).count()
+}
+
+/// Number of distinct orientations among `intervals` (back-to-back pieces of one rest are
+/// merged by the detector; this also counts a pose returned to later once).
+pub fn distinct_orientations(intervals: &[Interval]) -> usize {
+    positions_of(intervals).distinct_orientations()
+}
+
 /// What the search over k found for one model.
 struct Search {
     trials: Vec<KTrial>,
     best: Option<Best>,
     most: Vec<Interval>,
+    /// The fewest distinct orientations a fit was asked of.
+    needed: usize,
 }
 
 struct Best {
@@ -163,29 +182,37 @@ struct Best {
     outcome: Outcome,
 }
 
-/// Detects at every k and fits `model` where there are enough intervals; keeps the smallest
-/// normalized cost.
+/// Detects at every k and fits `model` where the intervals hold at least `needed` distinct
+/// orientations. Of the fits, the one whose poses cover the most of the six axis directions
+/// (±x, ±y, ±z) wins, and among those the smallest normalized cost Σδ²/(m − p): a k that
+/// drops the only pose near an axis loses what fixes that axis's scale factor and bias apart,
+/// however well its fewer poses agree. The rule asks nothing of how the cost is computed.
 fn search(
     detector: &Detector,
     opts: &DetectOptions,
     model: Model,
+    needed: usize,
     fixed_values: &Coefficients,
     units: &Units,
 ) -> Search {
     let p = model.dim().min(Model::Gauge12.dim());
     let mut trials = Vec::with_capacity(opts.ks.len());
-    let mut best: Option<(f64, Best)> = None;
+    let mut best: Option<((usize, f64), Best)> = None;
     let mut most: Vec<Interval> = Vec::new();
     let mut previous: Option<(Vec<Interval>, Option<f64>, Option<String>)> = None;
     for &k in &opts.ks {
         let detection = detector.detect(k);
         let kept = &detection.kept;
-        if kept.len() > most.len() {
+        let orientations = distinct_orientations(kept);
+        if orientations > distinct_orientations(&most) {
             most = kept.clone();
         }
+        let axes = axes_covered(kept);
         let mut trial = KTrial {
             k,
             intervals: kept.len(),
+            orientations,
+            axes,
             stuck: detection.stuck.len(),
             cost: None,
             note: None,
@@ -199,8 +226,10 @@ fn search(
             trials.push(trial);
             continue;
         }
-        if kept.len() < p + 3 {
-            trial.note = Some(format!("{} intervals, {} needed", kept.len(), p + 3));
+        if orientations < needed {
+            trial.note = Some(format!(
+                "{orientations} distinct orientations, {needed} needed"
+            ));
         } else {
             match calibrate_lm(&positions_of(kept), model, fixed_values, units) {
                 Ok(outcome) => {
@@ -208,9 +237,12 @@ fn search(
                     let fit = &outcome.calibration.fit;
                     let cost = fit.sigma * fit.sigma * (m - 1.0) / (m - p as f64);
                     trial.cost = Some(cost);
-                    if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|((a, c), _)| axes > *a || (axes == *a && cost < *c));
+                    if better {
                         best = Some((
-                            cost,
+                            (axes, cost),
                             Best {
                                 k,
                                 detection: detection.clone(),
@@ -229,6 +261,7 @@ fn search(
         trials,
         best: best.map(|(_, b)| b),
         most,
+        needed,
     }
 }
 
@@ -245,7 +278,10 @@ pub fn calibrate_log(
 ) -> Result<LogCalibration> {
     check_model(model)?;
     let detector = Detector::new(log, opts)?;
-    let found = search(&detector, opts, model, fixed_values, units);
+    // A model the user names is fitted whenever the data determine it (p + 1 distinct
+    // orientations, then the fit's rank check), with a warning when the margin is short.
+    let p = model.dim().min(Model::Gauge12.dim());
+    let found = search(&detector, opts, model, p + 1, fixed_values, units);
     finish(
         log,
         opts,
@@ -270,7 +306,14 @@ pub fn calibrate_log_auto(
 ) -> Result<LogCalibration> {
     check_model(Model::Gauge9)?;
     let detector = Detector::new(log, opts)?;
-    let gauge9 = search(&detector, opts, Model::Gauge9, fixed_values, units);
+    let gauge9 = search(
+        &detector,
+        opts,
+        Model::Gauge9,
+        GAUGE9_MIN,
+        fixed_values,
+        units,
+    );
     if gauge9.best.is_some() {
         return finish(
             log,
@@ -283,19 +326,29 @@ pub fn calibrate_log_auto(
             None,
         );
     }
-    let found = search(&detector, opts, Model::ScaleBias, fixed_values, units);
-    let m = found.best.as_ref().map_or(0, |b| b.detection.kept.len());
-    let why = if gauge9.most.len() >= GAUGE9_MIN {
+    let found = search(
+        &detector,
+        opts,
+        Model::ScaleBias,
+        SCALE_BIAS_MIN,
+        fixed_values,
+        units,
+    );
+    let m = found
+        .best
+        .as_ref()
+        .map_or(0, |b| distinct_orientations(&b.detection.kept));
+    let most = distinct_orientations(&gauge9.most);
+    let why = if most >= GAUGE9_MIN {
         format!(
-            "{} intervals, but they do not determine gauge9's misalignments (add poses in the \
-             missing directions: {})",
-            gauge9.most.len(),
+            "{most} distinct orientations, but they do not determine gauge9's misalignments \
+             (add poses in the missing directions: {})",
             missing_directions(&gauge9.most).join(", ")
         )
     } else {
         format!(
-            "{m} static intervals are too few for gauge9, which needs {GAUGE9_MIN}: record {} \
-             more poses",
+            "{m} distinct orientations are too few for gauge9, which needs {GAUGE9_MIN}: \
+             record {} more poses in new directions",
             GAUGE9_MIN - m.min(GAUGE9_MIN)
         )
     };
@@ -341,8 +394,9 @@ fn finish(
 ) -> Result<LogCalibration> {
     let p = model.dim().min(Model::Gauge12.dim());
     let Some(best) = found.best else {
-        return Err(too_few(log, opts, model, p, &found.trials, &found.most));
+        return Err(too_few(log, opts, model, &found));
     };
+    let needed = found.needed;
     let Best {
         k,
         detection,
@@ -350,23 +404,22 @@ fn finish(
     } = best;
     let mut intervals = detection.kept.clone();
     let mut dropped: Vec<(Interval, f64)> = Vec::new();
-    // Drop outliers and refit while there are any and enough intervals stay.
+    // Drop outliers and refit while there are any and enough orientations stay.
     let mut z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
     loop {
         let out = outliers(&z);
-        if out.is_empty() || intervals.len() - out.len() < p + 3 {
+        if out.is_empty() {
             break;
         }
-        let mut keep = vec![true; intervals.len()];
-        for &j in &out {
-            keep[j] = false;
-            dropped.push((intervals[j], z[j]));
+        let remaining: Vec<Interval> = (0..intervals.len())
+            .filter(|j| !out.contains(j))
+            .map(|j| intervals[j])
+            .collect();
+        if distinct_orientations(&remaining) < needed {
+            break;
         }
-        let mut j = 0;
-        intervals.retain(|_| {
-            j += 1;
-            keep[j - 1]
-        });
+        dropped.extend(out.iter().map(|&j| (intervals[j], z[j])));
+        intervals = remaining;
         outcome = calibrate_lm(&positions_of(&intervals), model, fixed_values, units)?;
         z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
     }
@@ -431,6 +484,20 @@ fn finish(
             zj.abs()
         ));
     }
+    // A pose that moved cannot be kept, but losing the only one near an axis weakens that
+    // axis: say which direction to record again.
+    let lost: Vec<String> = missing_directions(&intervals)
+        .into_iter()
+        .filter(|d| !d.starts_with('(') && !missing_directions(&detection.kept).contains(d))
+        .collect();
+    if !lost.is_empty() {
+        warnings.push(format!(
+            "{}: the intervals dropped by the goodness-of-fit check held the only pose near {}: \
+             record a still pose there again",
+            log.file,
+            lost.join(", ")
+        ));
+    }
     warnings.extend(outcome.warnings.iter().cloned());
     Ok(LogCalibration {
         outcome,
@@ -447,34 +514,39 @@ fn finish(
     })
 }
 
-/// The error for a log in which no k found enough intervals (or no fit succeeded).
-fn too_few(
-    log: &Log,
-    opts: &DetectOptions,
-    model: Model,
-    p: usize,
-    trials: &[KTrial],
-    most: &[Interval],
-) -> Error {
-    let enough = trials.iter().any(|t| t.intervals >= p + 3);
-    if enough {
-        let notes: Vec<String> = trials
-            .iter()
-            .filter_map(|t| t.note.as_ref().map(|n| format!("k={}: {n}", t.k)))
-            .collect();
+/// The error for a log in which no k found enough orientations, or no fit succeeded: only the
+/// reason that held is named (a fit that failed at one k is not blamed on the k that had too
+/// few orientations, nor the other way round).
+fn too_few(log: &Log, opts: &DetectOptions, model: Model, found: &Search) -> Error {
+    let (trials, most, needed) = (&found.trials, &found.most, found.needed);
+    let p = model.dim().min(Model::Gauge12.dim());
+    let fitted: Vec<String> = trials
+        .iter()
+        .filter(|t| t.orientations >= needed)
+        .filter_map(|t| t.note.as_ref().map(|n| format!("k={}: {n}", t.k)))
+        .collect();
+    if !fitted.is_empty() {
         return Error::Refused(format!(
             "{}: no static-interval set could be calibrated with {model}: {}",
             log.file,
-            notes.join("; ")
+            fitted.join("; ")
         ));
     }
     let counts: Vec<String> = trials
         .iter()
         .map(|t| {
-            if t.stuck > 0 {
-                format!("k={}: {} (+{} stuck)", t.k, t.intervals, t.stuck)
+            let repeated = if t.orientations < t.intervals {
+                format!(" in {} intervals", t.intervals)
             } else {
-                format!("k={}: {}", t.k, t.intervals)
+                String::new()
+            };
+            if t.stuck > 0 {
+                format!(
+                    "k={}: {}{repeated} (+{} stuck)",
+                    t.k, t.orientations, t.stuck
+                )
+            } else {
+                format!("k={}: {}{repeated}", t.k, t.orientations)
             }
         })
         .collect();
@@ -485,12 +557,11 @@ fn too_few(
         .collect();
     let missing = missing_directions(most);
     Error::Refused(format!(
-        "{}: too few static intervals for {model} ({p} free coefficients need at least {}; \
-         scale-bias needs {SCALE_BIAS_MIN}); found {}. The intervals found:\n{}\nDirections \
-         with no pose yet: {}. Hold the sensor still in more, different orientations, each \
-         for at least {} s",
+        "{}: too few distinct orientations for {model} ({p} free coefficients need at least \
+         {needed}; scale-bias needs {SCALE_BIAS_MIN} with --model auto, 7 when named); found \
+         {}. The intervals found:\n{}\nDirections with no pose yet: {}. Hold the sensor still \
+         in more, different orientations, each for at least {} s",
         log.file,
-        p + 3,
         counts.join(", "),
         if listed.is_empty() {
             "  (none)".to_string()
@@ -502,6 +573,8 @@ fn too_few(
         } else {
             missing.join(", ")
         },
-        opts.min_interval_s
+        opts.min_rest_s
+            .unwrap_or(super::MIN_REST_S)
+            .min(opts.min_interval_s)
     ))
 }

@@ -31,16 +31,26 @@ pub use choose::{KTrial, LogCalibration, calibrate_log, calibrate_log_auto};
 
 use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
-use crate::positions::{Position, Positions};
+use crate::positions::{Position, Positions, same_orientation};
 use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::ops::Range;
 use stillness::{RestNoise, StillnessOptions, check_static_at, rest_noise};
 use window::WindowSums;
 
 /// The smallest ς reference, relative to (1 g)²: sixteen f32 epsilons, the rounding of the
 /// f32 activity series.
 const ROUNDING_FLOOR: f64 = 16.0 * f32::EPSILON as f64;
+
+/// The default shortest rest (s): measured on simulated hand-held logs (docs/logs.md), 0.25 s
+/// pauses are found and calibrate within their noise; shorter ones are too few samples for
+/// the stillness tests to tell a pause from the slow middle of a turn.
+pub const MIN_REST_S: f64 = 0.25;
+
+/// Brief pauses are looked for by default when the main window finds fewer distinct
+/// orientations than this at every k: what gauge9 needs with `--model auto`.
+pub const BRIEF_BELOW: usize = 12;
 
 /// Settings of the detector.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +59,13 @@ pub struct DetectOptions {
     pub window_s: f64,
     /// Shortest static interval kept (s).
     pub min_interval_s: f64,
+    /// Shortest rest looked for (s): where the window finds no rest, a window this long looks
+    /// again for brief pauses of at least this length (none when it is not shorter than
+    /// `window_s`). None: [`MIN_REST_S`], and only when the main window finds fewer than
+    /// [`BRIEF_BELOW`] distinct orientations at every k (long rests give the gyroscope's fit
+    /// better attitudes than brief pauses, so brief pauses are looked for when the log needs
+    /// them).
+    pub min_rest_s: Option<f64>,
     /// Length of the initial rest (s) whose noise is the reference; None: the quietest part
     /// of the log.
     pub init_static_s: Option<f64>,
@@ -63,6 +80,7 @@ impl Default for DetectOptions {
         DetectOptions {
             window_s: 1.0,
             min_interval_s: 1.0,
+            min_rest_s: None,
             init_static_s: None,
             ks: (2..=10).map(f64::from).collect(),
             stillness: StillnessOptions::default(),
@@ -196,11 +214,12 @@ fn window_sigma(sums: &WindowSums) -> f32 {
     sums.sigma().unwrap_or(f64::INFINITY) as f32
 }
 
-/// The gyroscope's activity, one byte a sample: its ς is not kept, only how many of the
-/// thresholds k·ς_ref (k of the detector's ascending list) it reaches, which is all the
-/// detector asks of it and a quarter of the memory of an f32 ς.
+/// A sensor's activity, one byte a sample: its ς is not kept, only how many of the thresholds
+/// k·ς_ref (k of the detector's ascending list) it reaches, which is all the detector asks of
+/// it and a quarter of the memory of an f32 ς (the gyroscope's, and the accelerometer's over
+/// the short window).
 #[derive(Clone, Debug)]
-struct GyroActivity {
+struct Levels {
     /// Per sample, the number of thresholds its ς is at or above (the list's length where
     /// there is no window).
     level: Vec<u8>,
@@ -210,14 +229,14 @@ struct GyroActivity {
     reference: f64,
 }
 
-impl GyroActivity {
+impl Levels {
     fn new(
         gyro: &[Vector3<f64>],
         half: usize,
         gaps: &[usize],
         ks: &[f64],
         reference: f64,
-    ) -> Result<GyroActivity> {
+    ) -> Result<Levels> {
         let mut ks = ks.to_vec();
         ks.sort_by(f64::total_cmp);
         let none = u8::try_from(ks.len()).map_err(|_| {
@@ -228,7 +247,7 @@ impl GyroActivity {
             let sigma = f64::from(window_sigma(sums));
             level[i] = ks.iter().take_while(|&&k| sigma >= k * reference).count() as u8;
         });
-        Ok(GyroActivity {
+        Ok(Levels {
             level,
             ks,
             reference,
@@ -243,6 +262,24 @@ impl GyroActivity {
             .rposition(|&x| x <= k)
             .is_some_and(|j| usize::from(self.level[i]) <= j)
     }
+}
+
+/// Whether the mean rotation rate of a gyroscope window (`sums`), less the rest bias, is above
+/// `limit` rest-noise deviations on some axis: a turn, not quiet at any k.
+fn turning(sums: &WindowSums, bias: &Vector3<f64>, sd: &Vector3<f64>, limit: f64) -> bool {
+    let mean = sums.mean().unwrap_or(*bias);
+    (0..3).any(|a| (mean[a] - bias[a]).abs() > limit * sd[a].max(f64::MIN_POSITIVE))
+}
+
+/// The second look for brief pauses: the accelerometer's activity over a window of the
+/// shortest rest (and no turn in it), searched only where the main window found nothing.
+#[derive(Clone, Debug)]
+struct Short {
+    levels: Levels,
+    /// Half the short window, in samples.
+    half: usize,
+    /// Shortest pause kept (samples).
+    min_samples: usize,
 }
 
 /// The q-quantile (0..1) of the finite values of `values`, None when there are none.
@@ -264,15 +301,27 @@ pub struct Detector<'a> {
     half: usize,
     min_samples: usize,
     accel: Activity,
-    gyro: Option<GyroActivity>,
+    gyro: Option<Levels>,
+    /// The brief pauses' window, when it is shorter than the main one.
+    short: Option<Short>,
     /// Per axis, the log's (min, max) when a static stretch sits on it (a stuck axis).
     extremes: [(f64, f64); 3],
     /// Things the user should know about the log itself (gaps).
     pub warnings: Vec<String>,
     rest: RestNoise,
     stillness: StillnessOptions,
+    /// The window's length (s).
+    window_s: f64,
     /// The verdict on every stretch judged so far, by its samples.
-    verdicts: RefCell<HashMap<(usize, usize), Verdict>>,
+    verdicts: RefCell<HashMap<(usize, usize, usize), Verdict>>,
+}
+
+/// The samples of one kept interval (several stretches when pieces were merged), and whether
+/// the short window found it.
+#[derive(Clone, Debug)]
+struct Piece {
+    ranges: Vec<Range<usize>>,
+    short: bool,
 }
 
 /// What the detector makes of one candidate stretch of samples.
@@ -379,12 +428,8 @@ impl<'a> Detector<'a> {
         let gyro = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
             (Some(g), Some(bias), Some(sd)) => {
                 // A window that turns faster than GYRO_K rest deviations is not quiet at any k.
-                let limit = opts.stillness.gyro_k;
                 sliding(g, half, &gaps, |i, sums| {
-                    let mean = sums.mean().unwrap_or(*bias);
-                    let turning = (0..3)
-                        .any(|a| (mean[a] - bias[a]).abs() > limit * sd[a].max(f64::MIN_POSITIVE));
-                    if turning {
+                    if turning(sums, bias, sd, opts.stillness.gyro_k) {
                         accel.sigma[i] = f32::INFINITY;
                     }
                 });
@@ -408,9 +453,34 @@ impl<'a> Detector<'a> {
                         reference = r;
                     }
                 }
-                Some(GyroActivity::new(g, half, &gaps, &opts.ks, reference)?)
+                Some(Levels::new(g, half, &gaps, &opts.ks, reference)?)
             }
             _ => None,
+        };
+        let min_rest = opts.min_rest_s.unwrap_or(MIN_REST_S);
+        if !(min_rest > 0.0) {
+            return Err(Error::Data(format!(
+                "the shortest rest must be a positive number of seconds, not {min_rest}"
+            )));
+        }
+        let short_half = ((min_rest / dt / 2.0).round() as usize).max(1);
+        let short = if short_half < half {
+            let mut levels = Levels::new(&log.accel, short_half, &gaps, &opts.ks, accel.reference)?;
+            if let (Some(g), Some(bias), Some(sd)) = (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
+                let none = levels.ks.len() as u8;
+                sliding(g, short_half, &gaps, |i, sums| {
+                    if turning(sums, bias, sd, opts.stillness.gyro_k) {
+                        levels.level[i] = none;
+                    }
+                });
+            }
+            Some(Short {
+                levels,
+                half: short_half,
+                min_samples: ((min_rest / dt).round() as usize).max(4),
+            })
+        } else {
+            None
         };
         let mut extremes = [(0.0, 0.0); 3];
         for (axis, e) in extremes.iter_mut().enumerate() {
@@ -421,19 +491,39 @@ impl<'a> Detector<'a> {
                     (lo.min(a[axis]), hi.max(a[axis]))
                 });
         }
-        Ok(Detector {
+        let mut detector = Detector {
             log,
             t,
             half,
             min_samples: (opts.min_interval_s / dt).round() as usize,
             accel,
             gyro,
+            short,
             extremes,
             warnings,
             rest,
             stillness: opts.stillness.clone(),
+            window_s: (2 * half + 1) as f64 * dt,
             verdicts: RefCell::default(),
-        })
+        };
+        if opts.min_rest_s.is_none() && detector.short.is_some() {
+            let short = detector.short.take();
+            let found = opts
+                .ks
+                .iter()
+                .map(|&k| positions_of(&detector.detect(k).kept).distinct_orientations())
+                .max()
+                .unwrap_or(0);
+            if found < BRIEF_BELOW {
+                detector.warnings.push(format!(
+                    "{}: the {:.2} s window finds at most {found} distinct orientations: looking \
+                     for pauses down to {min_rest} s too (--min-rest)",
+                    log.file, detector.window_s
+                ));
+                detector.short = short;
+            }
+        }
+        Ok(detector)
     }
 
     /// The rest noise the detector judges stillness by.
@@ -508,6 +598,9 @@ impl<'a> Detector<'a> {
             }
         }
         let mut found = Detection::default();
+        let mut candidates: Vec<(Interval, bool)> = Vec::new();
+        // The stretches the main window judged: the short one looks only outside them.
+        let mut judged: Vec<(usize, usize)> = Vec::with_capacity(runs.len());
         for (r, &(a, b)) in runs.iter().enumerate() {
             // Widen by half a window, but never past the middle of the gap to a neighbour:
             // two runs that close are two poses a short jolt apart.
@@ -519,32 +612,149 @@ impl<'a> Detector<'a> {
             let hi_limit = runs.get(r + 1).map_or(n, |next| (b + next.0) / 2);
             let start = a.saturating_sub(self.half).max(lo_limit);
             let end = (b + self.half).min(hi_limit).min(n);
+            let (lo, hi) = (start, end);
             let (start, end) = self.refine(start, end, a, b);
-            if end - start < self.min_samples.max(2) {
-                continue;
+            if self.judge(start, end, false, &mut found, &mut candidates) {
+                judged.push((lo, hi));
             }
-            // Neighbouring k mostly refine to the same stretches: judge each one once.
-            let verdict = self
-                .verdicts
-                .borrow_mut()
-                .entry((start, end))
-                .or_insert_with(|| self.verdict(start, end))
-                .clone();
-            match verdict {
-                Verdict::Kept(i) => found.kept.push(i),
-                Verdict::Stuck(i, axis) => found.stuck.push((i, axis)),
-                Verdict::Moving(i, why) => found.moving.push((i, why)),
-            }
+        }
+        if let Some(short) = &self.short {
+            self.detect_short(short, k, &judged, &mut found, &mut candidates);
+        }
+        candidates.sort_by_key(|(iv, _)| iv.start);
+        let mut pieces = Vec::new();
+        for (iv, short) in candidates {
+            self.keep(&mut found.kept, &mut pieces, iv, short);
         }
         found
     }
 
-    /// What becomes of the stretch of samples `start..end`.
-    fn verdict(&self, start: usize, end: usize) -> Verdict {
+    /// The verdict on samples `start..end`, judged once for every k: a kept interval goes to
+    /// `candidates` (with `short`: found by the short window), a stuck one to `found`, and one
+    /// that moves to `found` unless `short` (brief candidates that move are the slow parts of
+    /// turns, not rests the user made). False when the stretch is too short to judge.
+    fn judge(
+        &self,
+        start: usize,
+        end: usize,
+        short: bool,
+        found: &mut Detection,
+        candidates: &mut Vec<(Interval, bool)>,
+    ) -> bool {
+        let min_samples = match (&self.short, short) {
+            (Some(s), true) => s.min_samples,
+            _ => self.min_samples,
+        };
+        if end - start < min_samples.max(2) {
+            return false;
+        }
+        let verdict = self
+            .verdicts
+            .borrow_mut()
+            .entry((start, end, min_samples))
+            .or_insert_with(|| self.verdict(start, end, min_samples))
+            .clone();
+        match verdict {
+            Verdict::Kept(i) => candidates.push((i, short)),
+            Verdict::Stuck(i, axis) => found.stuck.push((i, axis)),
+            Verdict::Moving(i, why) if !short => found.moving.push((i, why)),
+            Verdict::Moving(..) => {}
+        }
+        true
+    }
+
+    /// Brief pauses at threshold factor `k`: runs of centres quiet over the short window,
+    /// outside the stretches `judged` by the main one (in time order), widened by half the
+    /// short window without entering them.
+    fn detect_short(
+        &self,
+        short: &Short,
+        k: f64,
+        judged: &[(usize, usize)],
+        found: &mut Detection,
+        candidates: &mut Vec<(Interval, bool)>,
+    ) {
+        let n = self.log.len();
+        let mut next = 0;
+        let mut i = 0;
+        while i < n {
+            while next < judged.len() && judged[next].1 <= i {
+                next += 1;
+            }
+            // Samples free of judged stretches from i: up to `bound`.
+            let (lo, bound) = match judged.get(next) {
+                Some(&(a, b)) if a <= i => {
+                    i = b;
+                    continue;
+                }
+                Some(&(a, _)) => (if next > 0 { judged[next - 1].1 } else { 0 }, a),
+                None => (if next > 0 { judged[next - 1].1 } else { 0 }, n),
+            };
+            if !short.levels.quiet(i, k) {
+                i += 1;
+                continue;
+            }
+            let a = i;
+            while i < bound && short.levels.quiet(i, k) {
+                i += 1;
+            }
+            let start = a.saturating_sub(short.half).max(lo);
+            let end = (i + short.half).min(bound);
+            let (start, end) = self.refine(start, end, a, i);
+            self.judge(start, end, true, found, candidates);
+        }
+    }
+
+    /// Adds `next` to the intervals `kept` so far (`pieces`: the samples of each, and whether
+    /// the short window found it), merged with the last of them when the two are one rest:
+    /// back to back (less than a window apart, so no turn fits between them) and at the same
+    /// orientation within their noise ([`same_orientation`]). A brief disturbance that lifts ς
+    /// above the threshold must not make one pose count twice. The merged interval spans
+    /// both; its mean and standard error are of their samples, not of those between them. A
+    /// brief pause next to a rest the main window found is that rest's edge, which the main
+    /// window's edge tests cut off on purpose (the sensor settling, a turn starting): it is
+    /// dropped, not merged.
+    fn keep(&self, kept: &mut Vec<Interval>, pieces: &mut Vec<Piece>, next: Interval, short: bool) {
+        if let (Some(last), Some(own)) = (kept.last_mut(), pieces.last_mut())
+            && self.t[next.start] - self.t[last.end - 1] <= self.window_s
+            && same_orientation(&last.mean, &last.se, &next.mean, &next.se, self.rest.one_g)
+        {
+            match (own.short, short) {
+                (false, true) => return,
+                (true, false) => {
+                    *last = next;
+                    *own = Piece {
+                        ranges: std::iter::once(next.start..next.end).collect(),
+                        short,
+                    };
+                    return;
+                }
+                _ => {}
+            }
+            own.ranges.push(next.start..next.end);
+            let samples: Vec<Vector3<f64>> = own
+                .ranges
+                .iter()
+                .flat_map(|r| self.log.accel[r.clone()].iter().copied())
+                .collect();
+            (last.mean, last.se) = mean_and_se(&samples);
+            (last.end, last.t_end) = (next.end, next.t_end);
+            return;
+        }
+        pieces.push(Piece {
+            ranges: std::iter::once(next.start..next.end).collect(),
+            short,
+        });
+        kept.push(next);
+    }
+
+    /// What becomes of the stretch of samples `start..end`, kept if at least `min_samples`
+    /// of it are still.
+    fn verdict(&self, start: usize, end: usize, min_samples: usize) -> Verdict {
         if let Some(axis) = self.stuck_axis(start, end) {
             return Verdict::Stuck(self.interval(start, end), axis);
         }
-        match self.still_part(start, end) {
+        match self.still_part(start, end, min_samples) {
             Ok((start, end)) => Verdict::Kept(self.interval(start, end)),
             Err(why) => Verdict::Moving(self.interval(start, end), why),
         }
@@ -553,7 +763,12 @@ impl<'a> Detector<'a> {
     /// The part of samples `start..end` that passes the absolute stillness test: a block that
     /// moves at an edge (the sensor settling, or the next turn starting) is cut off, up to a
     /// third of the interval; motion inside, or more than that, drops the interval (Err: why).
-    fn still_part(&self, start: usize, end: usize) -> std::result::Result<(usize, usize), String> {
+    fn still_part(
+        &self,
+        start: usize,
+        end: usize,
+        min_samples: usize,
+    ) -> std::result::Result<(usize, usize), String> {
         let (mut a, mut b) = (start, end);
         loop {
             let verdict = check_static_at(self.log, a..b, &self.rest, &self.stillness)
@@ -563,7 +778,7 @@ impl<'a> Detector<'a> {
                 Err(n) => n,
             };
             let at = not_still.at;
-            let short = (b - a).saturating_sub(at.len()) < self.min_samples.max(2)
+            let short = (b - a).saturating_sub(at.len()) < min_samples.max(2)
                 || 3 * (at.len() + (a - start) + (end - b)) > end - start;
             if short || at.len() == b - a {
                 return Err(not_still.message);

@@ -1,7 +1,7 @@
 //! Levenberg–Marquardt on the gravity-norm residuals δ (docs/model.md, The residual), with the
 //! analytic Jacobian, over the free coefficients of a model.
 
-use super::{check_count, check_finite, data_start, get_free, set_free};
+use super::{check_finite, data_start, get_free, set_free};
 use crate::coefficients::{Coefficients, Model};
 use crate::error::{Error, Result};
 use crate::gauge::{Information, from_gauge, rq};
@@ -148,7 +148,14 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
             ratio: info.ratio,
         });
     }
-    check_count(readings.len(), p)?;
+    // p + 1 residuals at least: one left to estimate the noise by (the margin of p + 3 is
+    // `--model auto`'s rule, strategy::direct::MARGIN).
+    if readings.len() == p {
+        return Err(Error::Data(format!(
+            "{p} positions are too few for {p} free coefficients: at least {} are needed",
+            p + 1
+        )));
+    }
     let mut base = *fixed_values;
     if solve_model == Model::Gauge12 {
         for k in 12..15 {

@@ -3,7 +3,7 @@
 
 use crate::calibration::{Calibration, FitSummary};
 use crate::coefficients::{Coefficients, Model};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::positions::Positions;
 use crate::solve::{fit_quality, lm, turntable};
 use std::collections::BTreeMap;
@@ -27,6 +27,7 @@ pub fn calibrate_lm(
     fixed_values: &Coefficients,
     units: &Units,
 ) -> Result<Outcome> {
+    let dof_warning = check_orientations(positions, model)?;
     let fit = lm::fit(positions, model, fixed_values)?;
     let std = fit.std();
     let readings = positions.readings();
@@ -47,10 +48,47 @@ pub fn calibrate_lm(
             stopped_by: BTreeMap::from([("converged".to_string(), 1)]),
         },
     );
+    let mut warnings = fit.warnings;
+    warnings.extend(dof_warning);
     Ok(Outcome {
         calibration,
-        warnings: fit.warnings,
+        warnings,
     })
+}
+
+/// Degrees of freedom below which a fit is warned about: p + 3 orientations leave three, the
+/// margin `--model auto` keeps.
+pub const MARGIN: usize = 3;
+
+/// A named model is fitted whenever the data can determine it: at least p + 1 distinct
+/// orientations (one residual left to judge the fit by; the rank check follows in the fit).
+/// Fewer is an error; fewer than p + [`MARGIN`] gives the warning returned.
+fn check_orientations(positions: &Positions, model: Model) -> Result<Option<String>> {
+    let p = model.dim().min(Model::Gauge12.dim());
+    let m = positions.distinct_orientations();
+    let repeated = if m < positions.len() {
+        format!(" (of {} positions)", positions.len())
+    } else {
+        String::new()
+    };
+    // Fewer positions than coefficients: the fit's rank check names what cannot be fixed.
+    if m <= p && positions.len() >= p {
+        return Err(Error::Data(format!(
+            "{m} distinct orientations{repeated} are too few for {model}: its {p} free \
+             coefficients need at least {} (p + 1) in different directions",
+            p + 1
+        )));
+    }
+    Ok((m > p && m < p + MARGIN).then(|| {
+        format!(
+            "{model} fitted from {m} distinct orientations{repeated}: only {} degree{} of \
+             freedom beyond its {p} coefficients, so the fit can hardly be judged and its 1σ \
+             are rough; {} or more orientations give a margin",
+            m - p,
+            if m - p == 1 { "" } else { "s" },
+            p + MARGIN
+        )
+    }))
 }
 
 /// The conventional turntable calibration (paper15 or linear12) from known orientations.
