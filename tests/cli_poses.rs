@@ -22,6 +22,16 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The six poses' files named by the axis that points up.
+const NAMED: [&str; 6] = [
+    "x_up.csv",
+    "x_down.csv",
+    "y_up.csv",
+    "y_down.csv",
+    "z_up.csv",
+    "z_down.csv",
+];
+
 /// A sensor in counts with misalignments in no particular gauge: the turntable method fixes
 /// all twelve linear coefficients.
 fn truth() -> Coefficients {
@@ -99,15 +109,7 @@ fn check_turntable(o: &Output) {
 #[test]
 fn six_files_named_by_orientation_calibrate_by_the_turntable_method() {
     let dir = tempfile::tempdir().unwrap();
-    let names = [
-        "x_up.csv",
-        "x_down.csv",
-        "y_up.csv",
-        "y_down.csv",
-        "z_up.csv",
-        "z_down.csv",
-    ];
-    let files = six_poses(dir.path(), &names);
+    let files = six_poses(dir.path(), &NAMED);
     let o = calibrate(
         dir.path(),
         &files,
@@ -162,15 +164,7 @@ fn six_files_named_by_orientation_calibrate_by_the_turntable_method() {
 #[test]
 fn a_file_given_twice_is_refused_also_through_a_link() {
     let dir = tempfile::tempdir().unwrap();
-    let names = [
-        "x_up.csv",
-        "x_down.csv",
-        "y_up.csv",
-        "y_down.csv",
-        "z_up.csv",
-        "z_down.csv",
-    ];
-    let mut files = six_poses(dir.path(), &names);
+    let mut files = six_poses(dir.path(), &NAMED);
     files.push(files[2].clone());
     let o = calibrate(dir.path(), &files, &["--out", "a.json"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

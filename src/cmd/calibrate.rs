@@ -237,13 +237,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 /// The model the positions' distinct orientations can carry by LM, with a warning when it is
 /// not gauge12.
 fn auto_positions_model(positions: &accelcal::Positions, what: &str) -> anyhow::Result<Model> {
-    let m = positions.distinct_orientations();
-    let what = if m < positions.len() {
-        format!("distinct orientations among the {} {what}", positions.len())
-    } else {
-        what.to_string()
-    };
-    let (model, warning) = accelcal::solve::auto_positions_model(m, &what)?;
+    let (model, warning) = accelcal::strategy::direct::auto_model(positions, what)?;
     if let Some(w) = warning {
         warn(&w);
     }

@@ -34,6 +34,18 @@ fn zero() -> Coefficients {
     Coefficients([0.0; COUNT])
 }
 
+/// gauge9 fitted to `log` with the default detector.
+fn gauge9(log: &accelcal::io::log::Log) -> accelcal::detect::LogCalibration {
+    calibrate_log(
+        log,
+        &DetectOptions::default(),
+        Model::Gauge9,
+        &zero(),
+        &units(),
+    )
+    .unwrap()
+}
+
 /// Asserts that every free coefficient of `model` is within `n` of its 1σ of the truth.
 fn within_sigma(cal: &accelcal::Calibration, truth: &Coefficients, n: f64) {
     for &k in cal.model.free() {
@@ -239,14 +251,7 @@ fn the_choice_of_k_keeps_the_only_minus_x_pose_that_the_cost_alone_would_drop() 
     let mut shown = 0;
     for seed in 0..12 {
         let (sim, _) = one_minus_x(seed);
-        let got = calibrate_log(
-            &sim.log,
-            &DetectOptions::default(),
-            Model::Gauge9,
-            &zero(),
-            &units(),
-        )
-        .unwrap();
+        let got = gauge9(&sim.log);
         let minus_x =
             |ivs: &[accelcal::detect::Interval]| ivs.iter().any(|iv| iv.mean.normalize().x < -0.95);
         // The new rule always keeps it.
@@ -344,14 +349,7 @@ fn a_perfect_sensor_has_no_not_identifiable_warning() {
         gyro_noise: None,
     };
     let sim = simulate_log(&Coefficients::ideal(9.81), &spec, &mut noise_rng(11, 0));
-    let got = calibrate_log(
-        &sim.log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &zero(),
-        &units(),
-    )
-    .unwrap();
+    let got = gauge9(&sim.log);
     let cal = &got.outcome.calibration;
     assert!(
         cal.not_identifiable.is_empty(),

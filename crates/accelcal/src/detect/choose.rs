@@ -486,9 +486,10 @@ fn finish(
     }
     // A pose that moved cannot be kept, but losing the only one near an axis weakens that
     // axis: say which direction to record again.
+    let had = missing_directions(&detection.kept);
     let lost: Vec<String> = missing_directions(&intervals)
         .into_iter()
-        .filter(|d| !d.starts_with('(') && !missing_directions(&detection.kept).contains(d))
+        .filter(|d| !d.starts_with('(') && !had.contains(d))
         .collect();
     if !lost.is_empty() {
         warnings.push(format!(

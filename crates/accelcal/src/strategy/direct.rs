@@ -56,6 +56,19 @@ pub fn calibrate_lm(
     })
 }
 
+/// The model positions can carry by LM with `--model auto`, counting their distinct
+/// orientations (`what`: "positions", "poses", …; [`crate::solve::auto_positions_model`]),
+/// with the warning to print when it is not gauge12.
+pub fn auto_model(positions: &Positions, what: &str) -> Result<(Model, Option<String>)> {
+    let m = positions.distinct_orientations();
+    let what = if m < positions.len() {
+        format!("distinct orientations among the {} {what}", positions.len())
+    } else {
+        what.to_string()
+    };
+    crate::solve::auto_positions_model(m, &what)
+}
+
 /// Degrees of freedom below which a fit is warned about: p + 3 orientations leave three, the
 /// margin `--model auto` keeps.
 pub const MARGIN: usize = 3;
