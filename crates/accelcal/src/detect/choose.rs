@@ -1,7 +1,10 @@
 //! The automatic threshold: detect at every k, fit each interval set by LM weighted
-//! by the interval standard errors, and keep the k with the smallest normalized cost
-//! Σδ²/(m − p). imu_tk minimizes the plain Σδ², which a smaller set of intervals always wins;
-//! dividing by the degrees of freedom compares the fits on equal terms.
+//! by the interval standard errors, and keep the k whose intervals cover the most of the six
+//! axis directions (what fixes each axis's scale factor and bias apart), then the smallest
+//! normalized cost Σδ²/(m − p). imu_tk minimizes the plain Σδ², which a smaller set of
+//! intervals always wins; dividing by the degrees of freedom compares the fits on equal terms,
+//! but a cost alone still drops a pose that raises it even when it is the only one near an
+//! axis. Every count of poses is of distinct orientations.
 //!
 //! After the fit, a goodness-of-fit check compares each interval's residual δ with its
 //! standard deviation from the interval's standard errors: intervals far off (more than

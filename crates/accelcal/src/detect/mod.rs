@@ -20,8 +20,14 @@
 //! trusted, because real gyroscope noise at rest is far less steady than the accelerometer's
 //! (in the mpu9150 logs its variance differs 100× between rests, which would split or reject
 //! good rests). Intervals shorter than `min_interval_s` are dropped; intervals with an axis
-//! stuck at full scale are dropped with a warning. [`choose::calibrate_log`] tries k = 2, 3, …, 10 and keeps the one
-//! with the smallest normalized cost Σδ²/(m − p).
+//! stuck at full scale are dropped with a warning.
+//!
+//! Brief pauses: where the main window found nothing, a window of the shortest rest
+//! ([`MIN_REST_S`], or `min_rest_s`) looks again, by default only when the main window finds
+//! fewer than [`BRIEF_BELOW`] distinct orientations. Back-to-back intervals at the same
+//! orientation within their noise are one rest, merged (`Detector::keep`).
+//! [`choose::calibrate_log`] tries k = 2, 3, …, 10 and keeps the one whose intervals cover the
+//! most axis directions, then the smallest normalized cost Σδ²/(m − p).
 
 pub mod choose;
 pub mod stillness;
@@ -88,7 +94,8 @@ impl Default for DetectOptions {
     }
 }
 
-/// One static interval: samples `start..end` of the log.
+/// One static interval: samples `start..end` of the log. A rest split by a brief disturbance
+/// is one interval spanning its pieces, with the mean and standard error of their samples.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interval {
     /// First sample.
