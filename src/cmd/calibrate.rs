@@ -28,6 +28,11 @@ pub struct Args {
     #[arg(long, value_parser = PossibleValuesParser::new(["log", "positions", "poses"])
         .try_map(|s| s.parse::<InputKind>()))]
     input: Option<InputKind>,
+    /// With --input poses: the known orientation of each file, in order (+x,-x,+y,…: the axis
+    /// that points up), for the turntable method. Default: from the file names when every one
+    /// says it (x_up, z_down, +x, xp, xn, …).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    orientations: Vec<String>,
     /// The coefficients to fit: auto (default), gauge12, gauge9, scale-bias, paper15 or
     /// linear12.
     #[arg(long)]
@@ -96,6 +101,8 @@ impl Args {
             read: self.log.log_format(),
             sections: self.log.sections.clone(),
             init_static_s: self.log.init_static,
+            min_rest_s: self.log.min_rest,
+            orientations: self.orientations.clone(),
             units: Units {
                 output_unit: self.unit.clone(),
                 g_local: self.g_local,

@@ -43,6 +43,11 @@ pub struct LogOptions {
     /// (default: the quietest part of the log).
     #[arg(long = "init-static")]
     pub(crate) init_static: Option<f64>,
+    /// Shortest rest to look for, in seconds: where the detector's 1 s window finds no rest, a
+    /// window this long looks again for brief pauses (docs/logs.md). Default: 0.25 s, and only
+    /// when the 1 s window finds fewer than 12 distinct orientations.
+    #[arg(long = "min-rest")]
+    pub(crate) min_rest: Option<f64>,
     /// Draw |a| − g of every interval before and after calibration into this SVG file.
     #[arg(long)]
     pub(crate) plot: Option<PathBuf>,

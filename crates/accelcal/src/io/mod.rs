@@ -3,6 +3,7 @@
 pub mod calibration_file;
 pub mod export;
 pub mod log;
+pub mod poses;
 pub mod positions_file;
 pub mod table;
 pub mod write;

@@ -204,6 +204,12 @@ pub struct Options {
     /// Length of a log's initial rest whose noise is the detector's reference (s); None: the
     /// quietest part of the log.
     pub init_static_s: Option<f64>,
+    /// The shortest rest the detector looks for (s); None: 0.25 s, and only when the 1 s
+    /// window finds too few orientations ([`DetectOptions::min_rest_s`]).
+    pub min_rest_s: Option<f64>,
+    /// With one-pose files: the known orientation of each (`+x`, `-z`, `x_up`, …), in order;
+    /// empty: from the file names when every one says it ([`crate::io::poses`]).
+    pub orientations: Vec<String>,
     /// The raw unit and local gravity.
     pub units: Units,
     /// The coefficients to fit.
@@ -228,6 +234,8 @@ impl Options {
             read: LogFormat::default(),
             sections: None,
             init_static_s: None,
+            min_rest_s: None,
+            orientations: Vec::new(),
             units: Units::default(),
             model: ModelChoice::Auto,
             method: None,
@@ -245,6 +253,8 @@ impl Options {
             Some("--rate")
         } else if self.init_static_s.is_some() {
             Some("--init-static")
+        } else if self.min_rest_s.is_some() {
+            Some("--min-rest")
         } else if self.read.format == Some(crate::io::Format::Text) {
             Some("--format text")
         } else {
@@ -442,7 +452,8 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
             sections(o, &inputs[0], column, say)?
         }
         (Source::Files(inputs), InputKind::Poses, _) => {
-            let (cal, m) = fit_positions(o, &input::poses(inputs, &o.read, say)?, "poses", say)?;
+            let poses = input::poses(inputs, &o.read, &o.orientations, say)?;
+            let (cal, m) = fit_positions(o, &poses, "poses", say)?;
             (cal, None, m, None)
         }
         (Source::Files(inputs), InputKind::Positions, _) => {
@@ -495,6 +506,18 @@ fn check_options(o: &Options) -> Result<()> {
             "--init-static must be a positive number of seconds, not {s}"
         )));
     }
+    if let Some(s) = o.min_rest_s
+        && !(s > 0.0 && s.is_finite())
+    {
+        return Err(Error::Data(format!(
+            "--min-rest must be a positive number of seconds, not {s}"
+        )));
+    }
+    if !o.orientations.is_empty() && o.input != Some(InputKind::Poses) {
+        return Err(Error::Data(
+            "--orientations names the pose of each file of --input poses".into(),
+        ));
+    }
     Ok(())
 }
 
@@ -544,8 +567,7 @@ fn fit_positions(
                 // Sections come from a log: K2 is not identifiable from a handful of poses.
                 None if what == "sections" => Model::Gauge9,
                 None => {
-                    let (model, warning) =
-                        crate::solve::auto_positions_model(positions.len(), what)?;
+                    let (model, warning) = crate::strategy::direct::auto_model(positions, what)?;
                     if let Some(w) = warning {
                         say.warn(w);
                     }
@@ -598,11 +620,8 @@ fn checked(outcome: FitOutcome, say: &mut Messages) -> Result<Calibration> {
             "the fit gave an implausible calibration, not written: {field} {why}"
         ))
     })?;
-    if !cal.not_identifiable.is_empty() {
-        say.warn(format!(
-            "not identifiable from this data (1σ larger than the value): {}",
-            cal.not_identifiable_names().join(", ")
-        ));
+    if let Some(w) = cal.not_identifiable_warning() {
+        say.warn(w);
     }
     Ok(cal)
 }
@@ -656,6 +675,7 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
     // gyroscope's test, and only the gyroscope's fit leaves out the rests that fail it.
     let mut opts = DetectOptions {
         init_static_s: o.init_static_s,
+        min_rest_s: o.min_rest_s,
         ..DetectOptions::default()
     };
     let gyro_test = opts.stillness.clone();
@@ -767,13 +787,16 @@ pub fn is_ms2(unit: &str) -> bool {
 }
 
 /// |N|·g/K̄ − g (m/s²) of raw readings "before calibration": the raw norm itself when the unit
-/// is m/s², else scaled by the mean of the data-derived scale factors.
+/// is m/s², else scaled by the nominal scale K̄, the median |N| (1 g).
 fn raw_norm_errors(readings: &[nalgebra::Vector3<f64>], units: &Units) -> Result<Vec<f64>> {
+    // In another unit only the nominal scale is known before the fit: a per-axis scale from
+    // the extremes would be wrong for poses that miss an axis.
     let scale = if is_ms2(&units.output_unit) {
         units.g_local
     } else {
-        let start = crate::solve::data_start(readings, &Coefficients([0.0; COUNT]))?;
-        start.k().mean()
+        let mut norms: Vec<f64> = readings.iter().map(|n| n.norm()).collect();
+        norms.sort_by(f64::total_cmp);
+        norms.get(norms.len() / 2).copied().unwrap_or(f64::NAN)
     };
     Ok(readings
         .iter()
