@@ -334,6 +334,14 @@ pub struct LogReadOptions {
     /// before it are found and skipped, and reported.
     #[arg(long = "skip-rows")]
     pub(crate) skip_rows: Option<usize>,
+    /// Topic of a ROS bag or MCAP file to read (default: its one sensor_msgs/Imu topic);
+    /// given twice, the accelerometer's topic then the gyroscope's. For a PX4 ULog:
+    /// sensor_combined (default), or sensor_accel [and sensor_gyro].
+    #[arg(long = "topic")]
+    pub(crate) topics: Vec<String>,
+    /// Instance of a PX4 ULog's sensor_accel and sensor_gyro (0, 1, 2, …).
+    #[arg(long)]
+    pub(crate) instance: Option<u32>,
 }
 
 impl LogReadOptions {
@@ -344,6 +352,8 @@ impl LogReadOptions {
             columns: self.columns.clone(),
             rate: self.rate,
             skip_rows: self.skip_rows,
+            topics: self.topics.clone(),
+            instance: self.instance,
         }
     }
 }
@@ -454,6 +464,9 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
     let (log, preamble) = accelcal::io::log::read_log_noted(&a.inputs[0], &a.log.log_format())?;
     if let Some(note) = preamble.note(&log.file) {
         warn(&note);
+    }
+    if let Some(source) = &preamble.source {
+        eprintln!("accelcal: read {}", source.said);
     }
     let log = super::gyro_fit::with_gyro_log(log, &a.gyro, &a.log.log_format())?;
     let units = Units {

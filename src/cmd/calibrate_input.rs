@@ -79,6 +79,9 @@ fn guess(
     if let Some(option) = log_only {
         return Ok((InputKind::Log, format!("{option} was given")));
     }
+    if let Some(format) = accelcal::io::read::recognise(path)? {
+        return Ok((InputKind::Log, format!("it is a {}", format.name())));
+    }
     let head = Table::read_head(path, &log.read_options())?;
     if !head.has_header {
         return Ok((InputKind::Log, "it has no header".into()));

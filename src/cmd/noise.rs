@@ -4,7 +4,7 @@
 
 use super::calibrate::LogReadOptions;
 use crate::output::{Outputs, usage, warn};
-use accelcal::io::log::read_log;
+use accelcal::io::log::read_log_noted;
 use accelcal::io::read_calibration;
 use accelcal::noise::Estimate;
 use accelcal::noise::report::{
@@ -69,7 +69,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     };
-    let log = read_log(&a.input, &a.log.log_format())?;
+    let (log, preamble) = read_log_noted(&a.input, &a.log.log_format())?;
+    if let Some(source) = &preamble.source {
+        eprintln!("accelcal: read {}", source.said);
+    }
     let gyro_scale = match (&log.gyro, a.gyro_unit.as_deref()) {
         (None, _) => None,
         (Some(_), Some(u)) => match gyro_unit_scale(u) {

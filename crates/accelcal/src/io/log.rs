@@ -35,6 +35,11 @@ pub struct LogFormat {
     pub rate: Option<f64>,
     /// Lines to skip before the table; None finds the table after any metadata lines.
     pub skip_rows: Option<usize>,
+    /// Topics to read from a bag or MCAP file (`--topic`): the accelerometer's, then
+    /// optionally the gyroscope's; a ULog's topic names. Empty: the file's one IMU topic.
+    pub topics: Vec<String>,
+    /// Instance of a PX4 ULog's `sensor_accel`/`sensor_gyro` (`--instance`).
+    pub instance: Option<u32>,
 }
 
 impl LogFormat {
@@ -362,8 +367,25 @@ pub fn read_log(path: &Path, how: &LogFormat) -> Result<Log> {
     read_log_noted(path, how).map(|(log, _)| log)
 }
 
-/// Reads the log `path`, with what was skipped before its table.
+/// Reads the log `path`, with what was skipped before its table, or what was taken from a
+/// binary log (ULog, bag, MCAP: recognised by its first bytes).
 pub fn read_log_noted(path: &Path, how: &LogFormat) -> Result<(Log, Preamble)> {
+    if let Some(format) = super::read::recognise(path)? {
+        let (log, source) = super::read::read_recorded(path, format, how)?;
+        let preamble = Preamble {
+            source: Some(source),
+            ..Preamble::default()
+        };
+        return Ok((log, preamble));
+    }
+    if !how.topics.is_empty() || how.instance.is_some() {
+        return Err(Error::File {
+            file: path.display().to_string(),
+            message: "--topic and --instance are for bags, MCAP and ULog files; this is a text \
+                      log"
+            .into(),
+        });
+    }
     let file = path.display().to_string();
     let mut rows = LogRows {
         how,
@@ -404,7 +426,7 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
 }
 
 /// The log from its columns: times from the time column or the rate (not both), checked.
-fn assemble(
+pub(crate) fn assemble(
     file: &str,
     t: Option<Vec<f64>>,
     accel: Vec<Vector3<f64>>,

@@ -8,6 +8,7 @@ pub mod export_fusion;
 pub mod export_gyro;
 pub mod log;
 pub mod positions_file;
+pub mod read;
 pub mod table;
 pub mod write;
 

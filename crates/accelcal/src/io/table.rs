@@ -228,6 +228,8 @@ pub struct Preamble {
     pub first: Option<(usize, String)>,
     /// The line of the header, when the table has one.
     pub header_line: Option<usize>,
+    /// What was read from a binary log (ULog, bag, MCAP), instead of a table.
+    pub source: Option<super::read::Source>,
 }
 
 impl Preamble {

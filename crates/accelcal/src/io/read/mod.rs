@@ -1,0 +1,216 @@
+//! Logs in the recorders' own binary files (docs/logs.md): PX4 ULog, ROS 1 bags, MCAP and
+//! ROS 2 sqlite bags, recognised by their first bytes, each read into the same [`Log`] the
+//! text reader gives (t in s, accelerometer in m/s², gyroscope in rad/s).
+
+pub mod topics;
+pub mod ulog;
+
+use super::log::{Log, LogFormat};
+use super::table::LineNumbers;
+use crate::error::{Error, Result};
+use nalgebra::Vector3;
+use std::io::Read;
+use std::path::Path;
+
+/// A binary log format, told by the file's first bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recorded {
+    /// PX4 ULog (`.ulg`), magic `ULog\x01\x12\x35`.
+    Ulog,
+    /// ROS 1 bag (`.bag`), first line `#ROSBAG V2.0`.
+    Ros1Bag,
+    /// MCAP (`.mcap`, ROS 2's default bag storage), magic `\x89MCAP0\r\n`.
+    Mcap,
+    /// ROS 2 sqlite bag (`.db3`), an SQLite 3 database.
+    Sqlite,
+}
+
+impl Recorded {
+    /// The format's name, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Recorded::Ulog => "PX4 ULog",
+            Recorded::Ros1Bag => "ROS 1 bag",
+            Recorded::Mcap => "MCAP file",
+            Recorded::Sqlite => "ROS 2 sqlite bag",
+        }
+    }
+}
+
+/// What a binary log held and what was taken from it, for the user.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Source {
+    /// The format.
+    pub format: Recorded,
+    /// One sentence: the topic (or topics) read, why, count, rate and duration.
+    pub said: String,
+    /// The sensor's `device_id` (PX4's `sensor_accel`), for the calibration file.
+    pub device_id: Option<u32>,
+}
+
+/// The format of `path` from its first bytes, None for a text log.
+pub fn recognise(path: &Path) -> Result<Option<Recorded>> {
+    let mut head = [0u8; 16];
+    let mut f = std::fs::File::open(path).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    let mut n = 0;
+    // A short file (or a pipe) may give its first bytes in pieces.
+    while n < head.len() {
+        match f.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(error) => {
+                return Err(Error::Io {
+                    path: path.to_path_buf(),
+                    error,
+                });
+            }
+        }
+    }
+    Ok(from_magic(&head[..n]))
+}
+
+/// The format whose magic bytes start `head`.
+fn from_magic(head: &[u8]) -> Option<Recorded> {
+    if head.starts_with(ulog::MAGIC) {
+        Some(Recorded::Ulog)
+    } else if head.starts_with(b"#ROSBAG V2.0\n") {
+        Some(Recorded::Ros1Bag)
+    } else if head.starts_with(b"\x89MCAP0\r\n") {
+        Some(Recorded::Mcap)
+    } else if head.starts_with(b"SQLite format 3\0") {
+        Some(Recorded::Sqlite)
+    } else {
+        None
+    }
+}
+
+/// Reads the binary log `path` of format `format`, as `how` says (`--topic`, `--instance`).
+pub fn read_recorded(path: &Path, format: Recorded, how: &LogFormat) -> Result<(Log, Source)> {
+    let file = path.display().to_string();
+    if let Some(option) = text_only_option(how) {
+        return Err(Error::File {
+            file,
+            message: format!(
+                "{option} is for text logs; this is a {}: choose what to read with --topic",
+                format.name()
+            ),
+        });
+    }
+    if how.instance.is_some() && format != Recorded::Ulog {
+        return Err(Error::File {
+            file,
+            message: format!(
+                "--instance is for PX4 ULog's multi-instance topics; this is a {}: choose \
+                 with --topic",
+                format.name()
+            ),
+        });
+    }
+    let samples = match format {
+        Recorded::Ulog => ulog::read(path, &file, how)?,
+        Recorded::Ros1Bag | Recorded::Mcap | Recorded::Sqlite => {
+            return Err(Error::File {
+                file,
+                message: format!("reading a {} is not built yet", format.name()),
+            });
+        }
+    };
+    samples.into_log(file, format, how)
+}
+
+/// The text reader's option given, if any, that has no meaning for a binary log.
+fn text_only_option(how: &LogFormat) -> Option<&'static str> {
+    if how.format.is_some() {
+        Some("--format")
+    } else if !how.columns.is_empty() {
+        Some("--columns")
+    } else if how.skip_rows.is_some() {
+        Some("--skip-rows")
+    } else {
+        None
+    }
+}
+
+/// The samples a binary reader took, before they become a [`Log`].
+#[derive(Clone, Debug, Default)]
+pub struct Samples {
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// Accelerometer (m/s²).
+    pub accel: Vec<Vector3<f64>>,
+    /// Gyroscope (rad/s), one per accelerometer sample, when the log has one.
+    pub gyro: Option<Vec<Vector3<f64>>>,
+    /// The sentence said to the user.
+    pub said: String,
+    /// The sensor's device id, when the format has one.
+    pub device_id: Option<u32>,
+}
+
+impl Samples {
+    /// The log, its times checked as the text reader checks them (message numbers stand for
+    /// lines in its errors).
+    fn into_log(self, file: String, format: Recorded, how: &LogFormat) -> Result<(Log, Source)> {
+        if self.accel.is_empty() {
+            return Err(Error::File {
+                file,
+                message: format!("{}: no samples", self.said),
+            });
+        }
+        if how.rate.is_some() {
+            return Err(Error::File {
+                file,
+                message: format!(
+                    "--rate was given, but a {} stamps every sample with its time",
+                    format.name()
+                ),
+            });
+        }
+        let lines = LineNumbers::consecutive(1, self.accel.len());
+        let log = super::log::assemble(&file, Some(self.t), self.accel, self.gyro, lines, None)?;
+        let source = Source {
+            format,
+            said: self.said,
+            device_id: self.device_id,
+        };
+        Ok((log, source))
+    }
+}
+
+/// Rate (Hz) and duration (s) of `n` samples from `first` to `last` (s), for messages.
+pub fn rate_and_span(n: usize, first: f64, last: f64) -> (f64, f64) {
+    let span = last - first;
+    let rate = if n >= 2 && span > 0.0 {
+        (n - 1) as f64 / span
+    } else {
+        0.0
+    };
+    (rate, span)
+}
+
+/// "N samples, R Hz, S s" for messages.
+pub fn counted(n: usize, first: f64, last: f64) -> String {
+    let (rate, span) = rate_and_span(n, first, last);
+    format!("{n} samples, {rate:.1} Hz, {span:.1} s")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn magic_bytes_name_the_format_and_text_is_none() {
+        assert_eq!(
+            from_magic(b"ULog\x01\x12\x35\x01abcdefgh"),
+            Some(Recorded::Ulog)
+        );
+        assert_eq!(from_magic(b"#ROSBAG V2.0\nxyz"), Some(Recorded::Ros1Bag));
+        assert_eq!(from_magic(b"\x89MCAP0\r\n"), Some(Recorded::Mcap));
+        assert_eq!(from_magic(b"SQLite format 3\0"), Some(Recorded::Sqlite));
+        assert_eq!(from_magic(b"t,ax,ay,az\n0,1,2"), None);
+        assert_eq!(from_magic(b"ULog"), None);
+    }
+}
