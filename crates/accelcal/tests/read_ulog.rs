@@ -6,8 +6,7 @@ mod recorded;
 
 use accelcal::io::log::{Log, LogFormat, read_log_noted};
 use accelcal::io::read::{Recorded, Source};
-use accelcal::noise::{basis_for, characterize_axis};
-use recorded::{Stats, longest_still_span, norm_stats};
+use recorded::{Stats, assert_noise_matches_definition, longest_still_span, norm_stats};
 
 fn read(name: &str, how: &LogFormat) -> accelcal::error::Result<(Log, Source)> {
     let path = format!("{}/../../data/ulog/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -217,37 +216,5 @@ fn noise_of_the_px4_samples_static_minute() {
     }
     let (a, b) = best;
     assert!(b - a > 5000, "{a}..{b}");
-    let rate = (b - a - 1) as f64 / (t[b - 1] - t[a]);
-    let basis = basis_for(b - a).unwrap();
-    for (name, series) in [("accel", &log.accel), ("gyro", log.gyro.as_ref().unwrap())] {
-        for axis in 0..3 {
-            let x: Vec<f64> = series[a..b].iter().map(|v| v[axis]).collect();
-            let got = characterize_axis(x.iter().copied(), rate, &basis).unwrap();
-            let n = got.fit.noise_density().value.unwrap();
-            eprintln!("{name} {axis}: N = {n:.3e}");
-            assert!(n > 0.0 && n.is_finite());
-            for (k, &tau) in got.tau.iter().enumerate() {
-                let m = (tau * rate).round() as usize;
-                let want = overlapping_adev(&x, m);
-                let rel = (got.adev[k] - want).abs() / want;
-                assert!(
-                    rel < 1e-9,
-                    "{name} {axis} m = {m}: {} vs {want}",
-                    got.adev[k]
-                );
-            }
-        }
-    }
-}
-
-/// σ²(m) = Σ (x̄ₖ₊ₘ − x̄ₖ)² / (2 (n − 2m + 1)) over the overlapping means of m samples.
-fn overlapping_adev(x: &[f64], m: usize) -> f64 {
-    let mut sums = vec![0.0];
-    for v in x {
-        sums.push(sums[sums.len() - 1] + v);
-    }
-    let mean = |k: usize| (sums[k + m] - sums[k]) / m as f64;
-    let count = x.len() + 1 - 2 * m;
-    let s: f64 = (0..count).map(|k| (mean(k + m) - mean(k)).powi(2)).sum();
-    (s / (2.0 * count as f64)).sqrt()
+    assert_noise_matches_definition(&log, a, b);
 }

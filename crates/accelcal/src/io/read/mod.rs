@@ -2,6 +2,8 @@
 //! ROS 2 sqlite bags, recognised by their first bytes, each read into the same [`Log`] the
 //! text reader gives (t in s, accelerometer in m/s², gyroscope in rad/s).
 
+pub mod ros1;
+pub mod ros_msg;
 pub mod topics;
 pub mod ulog;
 
@@ -112,7 +114,8 @@ pub fn read_recorded(path: &Path, format: Recorded, how: &LogFormat) -> Result<(
     }
     let samples = match format {
         Recorded::Ulog => ulog::read(path, &file, how)?,
-        Recorded::Ros1Bag | Recorded::Mcap | Recorded::Sqlite => {
+        Recorded::Ros1Bag => ros1::read(path, &file, how)?,
+        Recorded::Mcap | Recorded::Sqlite => {
             return Err(Error::File {
                 file,
                 message: format!("reading a {} is not built yet", format.name()),
