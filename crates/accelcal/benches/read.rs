@@ -1,6 +1,7 @@
 //! Reading a 51 000-row log (issue 10): the same numbers as headerless text, as CSV with a
 //! header, and in imu_tk's exponent notation, through `read_log` from a file. The CSV path
-//! and the text path share one scanner, so they should cost the same.
+//! and the text path share one scanner, so they should cost the same. Then the recorders'
+//! files of data/: a PX4 ULog, ROS 1 bags (uncompressed, bz2, lz4), MCAP and sqlite.
 
 use accelcal::io::log::{LogFormat, read_log};
 use accelcal::simulate_log::benchmark_log_text;
@@ -37,9 +38,41 @@ fn bench(c: &mut Criterion) {
     }
 }
 
+fn recorded(c: &mut Criterion) {
+    let data = format!("{}/../../data", env!("CARGO_MANIFEST_DIR"));
+    let files = [
+        ("ULog 17k samples", "ulog/pyulog_sample.ulg"),
+        (
+            "ROS 1 bag 356 samples",
+            "rosbag1/plotjuggler_tilt_laser_xsens.bag",
+        ),
+        (
+            "ROS 1 bag bz2 11.9k samples",
+            "rosbag1/robot_localization_test1.bag",
+        ),
+        ("ROS 1 bag lz4 356 samples", "rosbag1/xsens_imu_lz4.bag"),
+        ("MCAP 356 samples", "ros2/xsens_tilt_laser_imu.mcap"),
+        ("db3 356 samples", "ros2/xsens_tilt_laser_imu.db3"),
+    ];
+    for (name, file) in files {
+        let path = std::path::Path::new(&data).join(file);
+        let how = LogFormat {
+            topics: if file.contains("lz4") {
+                vec!["/imu_data".into()]
+            } else {
+                Vec::new()
+            },
+            ..LogFormat::default()
+        };
+        c.bench_function(&format!("read {name}"), |b| {
+            b.iter(|| black_box(read_log(&path, &how).unwrap()))
+        });
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30);
-    targets = bench
+    targets = bench, recorded
 }
 criterion_main!(benches);

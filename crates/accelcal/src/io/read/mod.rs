@@ -2,6 +2,8 @@
 //! ROS 2 sqlite bags, recognised by their first bytes, each read into the same [`Log`] the
 //! text reader gives (t in s, accelerometer in m/s², gyroscope in rad/s).
 
+pub mod db3;
+pub mod mcap;
 pub mod ros1;
 pub mod ros_msg;
 pub mod topics;
@@ -115,14 +117,24 @@ pub fn read_recorded(path: &Path, format: Recorded, how: &LogFormat) -> Result<(
     let samples = match format {
         Recorded::Ulog => ulog::read(path, &file, how)?,
         Recorded::Ros1Bag => ros1::read(path, &file, how)?,
-        Recorded::Mcap | Recorded::Sqlite => {
-            return Err(Error::File {
-                file,
-                message: format!("reading a {} is not built yet", format.name()),
-            });
-        }
+        Recorded::Mcap => mcap::read(path, &file, how)?,
+        Recorded::Sqlite => db3::read(path, &file, how)?,
     };
     samples.into_log(file, format, how)
+}
+
+/// The file mapped into memory: its pages are the file cache's, read as they are touched.
+fn map(path: &Path) -> Result<memmap2::Mmap> {
+    let f = std::fs::File::open(path).map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    // SAFETY: the map is only read, and only while this reader runs; a file truncated by
+    // another process meanwhile would fault, which a recorder's finished bag is not.
+    unsafe { memmap2::Mmap::map(&f) }.map_err(|error| Error::Io {
+        path: path.to_path_buf(),
+        error,
+    })
 }
 
 /// The text reader's option given, if any, that has no meaning for a binary log.

@@ -3,8 +3,8 @@
 //! decodes the chosen `sensor_msgs/Imu` topic (or two).
 
 use super::Samples;
-use super::ros_msg::{Gather, imu_ros1};
-use super::topics::{Topic, choose, is_imu_type};
+use super::ros_msg::{imu_ros1, read_topics};
+use super::topics::Topic;
 use crate::error::{Error, Result};
 use crate::io::log::LogFormat;
 use rosbag::{ChunkRecord, IndexRecord, MessageRecord, RosBag};
@@ -49,42 +49,14 @@ pub(super) fn read(path: &Path, file: &str, how: &LogFormat) -> Result<Samples> 
             IndexRecord::IndexData(_) => {}
         }
     }
-    let (chosen, why) = match choose(file, &topics, &how.topics) {
-        Ok(chosen) => chosen,
-        Err(e) => {
-            // Several IMU topics: a pass over them gives their rates for the message.
-            let imu = topics.iter().filter(|t| t.is_imu()).count();
-            if imu < 2 || !how.topics.is_empty() {
-                return Err(e);
+    read_topics(file, topics, &how.topics, imu_ros1, &mut |f| {
+        each_message(&bag, file, |conn, index, data| {
+            match connections.get(&conn) {
+                Some(&k) => f(k, index, data),
+                None => Ok(()),
             }
-            measure_spans(&bag, file, &connections, &mut topics)?;
-            choose(file, &topics, &how.topics)?
-        }
-    };
-    let mut gather = Gather::new(chosen, why);
-    let wanted: HashMap<u32, usize> = connections
-        .iter()
-        .filter_map(|(&id, &k)| gather.index(&topics[k].name).map(|g| (id, g)))
-        .collect();
-    each_message(&bag, file, |conn, index, data| {
-        let Some(&g) = wanted.get(&conn) else {
-            return Ok(());
-        };
-        let m = imu_ros1(data).ok_or_else(|| {
-            bad(format!(
-                "message {index} of the bag ({} bytes, on {}) is not a valid sensor_msgs/Imu",
-                data.len(),
-                if g == 0 {
-                    "the accelerometer's topic"
-                } else {
-                    "the gyroscope's topic"
-                }
-            ))
-        })?;
-        gather.push(g, m);
-        Ok(())
-    })?;
-    gather.finish(file)
+        })
+    })
 }
 
 /// Calls `f(connection, message number, bytes)` for every message of the bag in file order.
@@ -112,26 +84,6 @@ fn each_message(
         }
     }
     Ok(())
-}
-
-/// First and last header stamp of every IMU topic (s), for the message that lists them.
-fn measure_spans(
-    bag: &RosBag,
-    file: &str,
-    connections: &HashMap<u32, usize>,
-    topics: &mut [Topic],
-) -> Result<()> {
-    each_message(bag, file, |conn, _, data| {
-        if let Some(&k) = connections.get(&conn)
-            && is_imu_type(&topics[k].ty)
-            && let Some(m) = imu_ros1(data)
-        {
-            let t = m.stamp_ns as f64 / 1e9;
-            let span = topics[k].span.get_or_insert((t, t));
-            span.1 = t;
-        }
-        Ok(())
-    })
 }
 
 /// The bag header's `index_pos` must lie inside the file: the `rosbag` crate slices the file

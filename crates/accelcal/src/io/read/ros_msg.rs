@@ -2,7 +2,7 @@
 //! a 4-byte encapsulation header, then each primitive aligned to its size), and the samples
 //! gathered from the chosen topics.
 
-use super::topics::{Topic, pair};
+use super::topics::{Topic, choose, pair};
 use super::{Samples, counted};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
@@ -188,6 +188,59 @@ impl Gather {
             device_id: None,
         })
     }
+}
+
+/// Messages of a bag, in file order: `each(f)` calls `f(topic, message number, bytes)` with
+/// the topic's index in the bag's list of topics.
+pub type EachMessage<'a> =
+    dyn FnMut(&mut dyn FnMut(usize, usize, &[u8]) -> Result<()>) -> Result<()> + 'a;
+
+/// The IMU samples of a bag whose `topics` are known: the topics `asked` (`--topic`) or its
+/// one IMU topic, each message decoded by `decode`. When the choice fails because several
+/// IMU topics are there, a pass over them gives their rates for the message.
+pub fn read_topics(
+    file: &str,
+    mut topics: Vec<Topic>,
+    asked: &[String],
+    decode: fn(&[u8]) -> Option<Imu>,
+    each: &mut EachMessage<'_>,
+) -> Result<Samples> {
+    let (chosen, why) = match choose(file, &topics, asked) {
+        Ok(chosen) => chosen,
+        Err(e) => {
+            if topics.iter().filter(|t| t.is_imu()).count() < 2 || !asked.is_empty() {
+                return Err(e);
+            }
+            each(&mut |k, _, data| {
+                if topics[k].is_imu()
+                    && let Some(m) = decode(data)
+                {
+                    let t = m.stamp_ns as f64 / 1e9;
+                    topics[k].span.get_or_insert((t, t)).1 = t;
+                }
+                Ok(())
+            })?;
+            choose(file, &topics, asked)?
+        }
+    };
+    let mut gather = Gather::new(chosen, why);
+    let wanted: Vec<Option<usize>> = topics.iter().map(|t| gather.index(&t.name)).collect();
+    each(&mut |k, index, data| {
+        let Some(g) = wanted[k] else {
+            return Ok(());
+        };
+        let m = decode(data).ok_or_else(|| Error::File {
+            file: file.to_string(),
+            message: format!(
+                "message {index} ({} bytes, on {}) is not a valid sensor_msgs/Imu",
+                data.len(),
+                topics[k].name
+            ),
+        })?;
+        gather.push(g, m);
+        Ok(())
+    })?;
+    gather.finish(file)
 }
 
 #[cfg(test)]
