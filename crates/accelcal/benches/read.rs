@@ -54,7 +54,11 @@ fn recorded(c: &mut Criterion) {
         ("MCAP 356 samples", "ros2/xsens_tilt_laser_imu.mcap"),
         ("db3 356 samples", "ros2/xsens_tilt_laser_imu.db3"),
     ];
-    for (name, file) in files {
+    // An hour at 200 Hz (720 000 messages), written by data/ros2/make_big_mcap.py: too big
+    // to ship, so benched when ACCELCAL_BENCH_MCAP names it.
+    let big = std::env::var("ACCELCAL_BENCH_MCAP").ok();
+    let big = big.iter().map(|p| ("MCAP 720k samples", p.as_str()));
+    for (name, file) in files.into_iter().chain(big) {
         let path = std::path::Path::new(&data).join(file);
         let how = LogFormat {
             topics: if file.contains("lz4") {
