@@ -5,6 +5,7 @@ pub mod export;
 pub mod log;
 pub mod poses;
 pub mod positions_file;
+pub mod read;
 pub mod table;
 pub mod write;
 

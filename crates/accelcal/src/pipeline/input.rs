@@ -80,6 +80,9 @@ fn guess(path: &Path, log: &LogFormat, log_only: Option<&str>) -> Result<(InputK
     if let Some(option) = log_only {
         return Ok((InputKind::Log, format!("{option} was given")));
     }
+    if let Some(format) = crate::io::read::recognise(path)? {
+        return Ok((InputKind::Log, format!("it is a {}", format.name())));
+    }
     let head = Table::read_head(path, &log.read_options())?;
     if !head.has_header {
         return Ok((InputKind::Log, "it has no header".into()));

@@ -446,6 +446,9 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
             if let Some(note) = preamble.note(&log.file) {
                 say.warn(note);
             }
+            if let Some(source) = preamble.source {
+                say.note(format!("read {}", source.said));
+            }
             log_calibration(o, with_gyro(log, o)?, say)?
         }
         (Source::Files(inputs), InputKind::Log, Some(column)) => {
