@@ -179,5 +179,5 @@ fn command_library_and_arrays_agree_on_three_logs() {
     assert_eq!(both["model"], "gauge9");
     assert_eq!(both["gyroscope"]["unit"], "rad/s");
     let refused = outputs[2].output.as_ref().unwrap_err();
-    assert!(refused.contains("too few static intervals"), "{refused}");
+    assert!(refused.contains("too few distinct orientations"), "{refused}");
 }

@@ -287,7 +287,7 @@ def test_three_logs_give_the_commands_result_and_warnings(tmp_path, name, lines,
             with pytest.raises(accelcal.Error) as e:
                 accelcal.calibrate(data[:, :3], gyro=gyro, rate=100.0, unit="m/s^2", g=9.81)
             assert str(e.value).splitlines()[0] == rename(expected)
-            assert "too few static intervals" in expected
+            assert "too few distinct orientations" in expected
         else:
             cal = accelcal.calibrate(data[:, :3], gyro=gyro, rate=100.0, unit="m/s^2", g=9.81)
             assert cal.to_json() == expected

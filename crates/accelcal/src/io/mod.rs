@@ -3,7 +3,9 @@
 pub mod calibration_file;
 pub mod export;
 pub mod log;
+pub mod poses;
 pub mod positions_file;
+pub mod read;
 pub mod table;
 pub mod write;
 
