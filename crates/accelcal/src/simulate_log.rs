@@ -94,12 +94,27 @@ pub fn simulate_imu_log(
     spec: &LogSpec,
     rng: &mut ChaCha8Rng,
 ) -> SimulatedLog {
+    simulate_imu_log_walking(truth, gyro, 0.0, spec, rng)
+}
+
+/// As [`simulate_imu_log`], with the gyroscope's bias a random walk from `gyro.model.bias`:
+/// each axis moves by `walk`·√dt (raw units) at every sample, independently, so that its
+/// change over t seconds has the standard deviation `walk`·√t.
+pub fn simulate_imu_log_walking(
+    truth: &Coefficients,
+    gyro: &GyroTruth,
+    walk: f64,
+    spec: &LogSpec,
+    rng: &mut ChaCha8Rng,
+) -> SimulatedLog {
     let spec = LogSpec {
         gyro_noise: Some(spec.gyro_noise.unwrap_or(0.0)),
         ..spec.clone()
     };
     match gyro.turn_axis {
-        None => simulate(truth, Some(gyro), &spec, rng, |_, rng| random_attitude(rng)),
+        None => simulate(truth, Some((gyro, walk)), &spec, rng, |_, rng| {
+            random_attitude(rng)
+        }),
         Some(axis) => {
             // Each rest turned from the previous one about the same body axis.
             let mut previous: Option<UnitQuaternion<f64>> = None;
@@ -114,14 +129,14 @@ pub fn simulate_imu_log(
                 previous = Some(q);
                 q
             };
-            simulate(truth, Some(gyro), &spec, rng, one_axis)
+            simulate(truth, Some((gyro, walk)), &spec, rng, one_axis)
         }
     }
 }
 
 fn simulate(
     truth: &Coefficients,
-    gyro_truth: Option<&GyroTruth>,
+    gyro_truth: Option<(&GyroTruth, f64)>,
     spec: &LogSpec,
     rng: &mut ChaCha8Rng,
     mut attitude: impl FnMut(usize, &mut ChaCha8Rng) -> UnitQuaternion<f64>,
@@ -129,6 +144,9 @@ fn simulate(
     let noise = Normal::new(0.0, spec.noise_g.max(0.0)).expect("non-negative noise");
     let gyro_noise = Normal::new(0.0, spec.gyro_noise.unwrap_or(0.0).max(0.0)).expect("noise");
     let dt = 1.0 / spec.rate;
+    let walk = Normal::new(0.0, gyro_truth.map_or(0.0, |g| g.1.max(0.0)) * dt.sqrt())
+        .expect("non-negative walk");
+    let mut wandered = Vector3::zeros();
     let up = Vector3::new(0.0, 0.0, 1.0);
     let mut t = Vec::new();
     let mut accel = Vec::new();
@@ -143,7 +161,10 @@ fn simulate(
             t.push(t_now);
             accel.push(forward(truth, &(a + n)));
             let w = w + Vector3::from_fn(|_, _| gyro_noise.sample(rng));
-            gyro.push(gyro_truth.map_or(w, |g| g.model.forward(&w)));
+            gyro.push(gyro_truth.map_or(w, |(g, _)| g.model.forward(&w) + wandered));
+            if gyro_truth.is_some_and(|g| g.1 > 0.0) {
+                wandered += Vector3::from_fn(|_, _| walk.sample(rng));
+            }
         };
     let mut q = attitude(0, rng);
     let mut j = 0usize;

@@ -1,14 +1,17 @@
 //! The gyroscope calibration on simulated hand-held IMU logs with a known truth (issue 12):
 //! noise-free recovery, 1σ that match the scatter over 200 seeds, and the rank error of a log
-//! turned about one axis only.
+//! turned about one axis only; with a bias that walks (issue 28), the followed bias against the
+//! constant one.
 
 use accelcal::coefficients::{COUNT, Coefficients, Model};
 use accelcal::detect::{DetectOptions, Interval, calibrate_log, mean_and_se};
 use accelcal::gyro::model::{E_CELLS, NAMES};
-use accelcal::gyro::{GyroModel, GyroOptions, GyroOutcome, calibrate_gyro, calibrate_gyro_after};
+use accelcal::gyro::{
+    BiasKind, DEG_PER_H, GyroModel, GyroOptions, GyroOutcome, calibrate_gyro, calibrate_gyro_after,
+};
 use accelcal::model::Inverse;
 use accelcal::simulate::noise_rng;
-use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log};
+use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log, simulate_imu_log_walking};
 use accelcal::strategy::direct::Units;
 use nalgebra::Vector3;
 use rand::Rng;
@@ -86,13 +89,26 @@ fn run(
     noise: (f64, f64),
     axis: Option<Vector3<f64>>,
 ) -> accelcal::Result<(GyroModel, GyroOutcome)> {
+    run_walking(seed, rests, noise, axis, 0.0, &GyroOptions::default())
+}
+
+/// As [`run`], with the bias a random walk of strength `walk` (rad/s/√s) and options `opts`.
+fn run_walking(
+    seed: u64,
+    rests: usize,
+    noise: (f64, f64),
+    axis: Option<Vector3<f64>>,
+    walk: f64,
+    opts: &GyroOptions,
+) -> accelcal::Result<(GyroModel, GyroOutcome)> {
     let truth = GyroTruth {
         model: gyro_truth(seed),
         turn_axis: axis,
     };
-    let sim = simulate_imu_log(
+    let sim = simulate_imu_log_walking(
         &accel_truth(),
         &truth,
+        walk,
         &spec(seed, rests, noise),
         &mut noise_rng(seed, 0),
     );
@@ -103,7 +119,7 @@ fn run(
         &Coefficients([0.0; COUNT]),
         &units(),
     )?;
-    let out = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, &GyroOptions::default())?;
+    let out = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, opts)?;
     Ok((truth.model, out))
 }
 
@@ -219,4 +235,98 @@ fn turns_about_one_axis_are_refused_naming_what_they_cannot_see() {
         assert!(e.contains(name), "{name} missing: {e}");
     }
     assert!(!e.contains("Kgz"), "{e}");
+}
+
+/// Per coefficient of K and E over `runs` (error, 1σ): RMS error and RMS 1σ.
+fn rms_columns(runs: &[([f64; 9], [f64; 9])]) -> Vec<(f64, f64)> {
+    let n = runs.len() as f64;
+    (0..9)
+        .map(|k| {
+            let e = (runs.iter().map(|r| r.0[k].powi(2)).sum::<f64>() / n).sqrt();
+            let s = (runs.iter().map(|r| r.1[k].powi(2)).sum::<f64>() / n).sqrt();
+            (e, s)
+        })
+        .collect()
+}
+
+/// The K and E errors and 1σ of seeds 300.. with a bias walk whose RMS change over the log is
+/// drawn from `walk_deg_h` (°/h), with the bias model chosen by the data and held constant.
+fn walking_runs(
+    seeds: u64,
+    rests: usize,
+    walk_deg_h: (f64, f64),
+) -> Vec<[([f64; 9], [f64; 9]); 2]> {
+    (0..seeds)
+        .into_par_iter()
+        .map(|s| {
+            let seed = 300 + s;
+            // Rests of 2–3.5 s, turns of 1–2 s: about 4.3 s per rest.
+            let seconds = 4.3 * rests as f64;
+            let total = noise_rng(seed, 3000).random_range(walk_deg_h.0..=walk_deg_h.1);
+            let walk = total / DEG_PER_H / seconds.sqrt();
+            let [chosen, constant] = [None, Some(BiasKind::Constant)].map(|bias_model| {
+                let opts = GyroOptions {
+                    bias_model,
+                    ..GyroOptions::default()
+                };
+                let (truth, out) =
+                    run_walking(seed, rests, (3e-3, 1e-3), None, walk, &opts).unwrap();
+                let got = values(&out.calibration.model);
+                let want = values(&truth);
+                let err: [f64; 9] = std::array::from_fn(|k| got[k] - want[k]);
+                let sig: [f64; 9] = std::array::from_fn(|k| sigmas(&out)[k]);
+                (err, sig)
+            });
+            [chosen, constant]
+        })
+        .collect()
+}
+
+/// A bias that walks by 100–1000 °/h over the log: followed, the scale and misalignment
+/// errors are at most half the constant bias's, and within their reported 1σ over 100 seeds.
+#[test]
+fn a_walking_bias_followed_halves_the_errors_with_honest_sigmas() {
+    let runs = walking_runs(100, 24, (100.0, 1000.0));
+    let chosen: Vec<_> = runs.iter().map(|r| r[0]).collect();
+    let constant: Vec<_> = runs.iter().map(|r| r[1]).collect();
+    let (a, b) = (rms_columns(&chosen), rms_columns(&constant));
+    let mut bad = Vec::new();
+    for k in 0..9 {
+        let (gain, ratio) = (a[k].0 / b[k].0, a[k].0 / a[k].1);
+        println!(
+            "{:<5} followed: RMS error {:.3e}, RMS 1σ {:.3e}, ratio {ratio:.3}; constant: RMS \
+             error {:.3e}; followed / constant {gain:.3}",
+            NAMES[k], a[k].0, a[k].1, b[k].0
+        );
+        if !(gain <= 0.5) || !(0.8..=1.25).contains(&ratio) {
+            bad.push(format!("{} gain {gain:.3} ratio {ratio:.3}", NAMES[k]));
+        }
+    }
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+/// With a constant bias the chosen model loses nothing against the constant bias (today's
+/// fit): RMS errors within 5 % over 100 seeds.
+#[test]
+fn a_constant_bias_loses_nothing() {
+    let runs = walking_runs(100, 24, (0.0, 0.0));
+    let chosen: Vec<_> = runs.iter().map(|r| r[0]).collect();
+    let constant: Vec<_> = runs.iter().map(|r| r[1]).collect();
+    let (a, b) = (rms_columns(&chosen), rms_columns(&constant));
+    for k in 0..9 {
+        println!(
+            "{:<5} chosen {:.3e}, constant {:.3e}, ratio {:.3}",
+            NAMES[k],
+            a[k].0,
+            b[k].0,
+            a[k].0 / b[k].0
+        );
+        assert!(
+            a[k].0 <= 1.05 * b[k].0,
+            "{}: {} vs {}",
+            NAMES[k],
+            a[k].0,
+            b[k].0
+        );
+    }
 }

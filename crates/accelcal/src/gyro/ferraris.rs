@@ -166,6 +166,7 @@ pub fn calibrate_ferraris(
             t_to: t[*last],
             before_deg: err(raw_sum / nominal),
             after_deg: err(m * integral),
+            loto_deg: None,
         });
     }
     let rms = |f: fn(&PairError) -> f64| {
@@ -187,6 +188,7 @@ pub fn calibrate_ferraris(
                 pairs: 3,
                 rms_direction_error_deg: [rms(|p| p.before_deg), rms(|p| p.after_deg)],
                 drift,
+                ..GyroFitSummary::default()
             },
         },
         pairs,

@@ -1,9 +1,13 @@
 //! Scale and misalignment from the rotations between consecutive rests: each motion's
-//! calibrated rate is integrated (exact per-step exponentials), the first rest's gravity
-//! direction is rotated by it, and the result is compared with the next rest's direction in
-//! the plane perpendicular to it (two residuals per pair, in rad). LM with the analytic
-//! Jacobian of [`super::so3::rotation_and_derivative`].
+//! calibrated rate, less the bias followed from the rests on either side ([`super::bias`]), is
+//! integrated (exact per-step exponentials), the first rest's gravity direction is rotated by
+//! it, and the result is compared with the next rest's direction in the plane perpendicular to
+//! it (two residuals per pair, in rad). Gauss–Newton with the analytic Jacobian of
+//! [`super::so3::rotation_and_derivative`]: one pass over the samples per step, and the same
+//! pass gives each turn's first-order corrections for the bias ([`Linearization`]), which the
+//! leave-one-turn-out check and the choice of bias model use without integrating again.
 
+use super::bias::{BiasKind, BiasTrack, bridge_integral_var};
 use super::model::{E_CELLS, GyroModel, NAMES};
 use super::motion::{Motion, Rest};
 use super::so3::{rotation, rotation_and_derivative, skew};
@@ -11,45 +15,21 @@ use crate::coefficients::Coefficients;
 use crate::error::{Error, Result};
 use crate::gauge::Information;
 use crate::model::Inverse;
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra::{DMatrix, DVector, Dyn, Matrix3, Owned, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SVector, SymmetricEigen, Vector3};
 
 /// One pair of consecutive rests, ready for the fit.
 #[derive(Clone, Debug)]
 struct Pair<'a> {
     /// The motion between them.
     motion: &'a Motion<'a>,
-    /// The gyroscope's bias, kept through the fit.
-    bias: Vector3<f64>,
+    /// The gyroscope's bias at the two rests' middles, kept through the fit.
+    bias: [Vector3<f64>; 2],
+    /// Those middles (s).
+    t_bias: [f64; 2],
     /// The first rest's gravity direction.
     up_from: Vector3<f64>,
     /// Two unit vectors perpendicular to the second rest's direction.
     basis: [Vector3<f64>; 2],
-    /// 1/σ of each residual.
-    weight: f64,
-}
-
-/// The least-squares problem over the nine parameters K, E.
-struct RotationProblem<'a> {
-    pairs: &'a [Pair<'a>],
-    model: GyroModel,
-}
-
-impl RotationProblem<'_> {
-    fn residuals_of(&self, m: &Matrix3<f64>) -> DVector<f64> {
-        use rayon::prelude::*;
-        let ups: Vec<Vector3<f64>> = self
-            .pairs
-            .par_iter()
-            .map(|pair| rotation(m, pair.motion.increments(&pair.bias)).transpose() * pair.up_from)
-            .collect();
-        let mut r = DVector::zeros(2 * self.pairs.len());
-        for (p, (pair, up)) in self.pairs.iter().zip(&ups).enumerate() {
-            r[2 * p] = pair.basis[0].dot(up) * pair.weight;
-            r[2 * p + 1] = pair.basis[1].dot(up) * pair.weight;
-        }
-        r
-    }
 }
 
 /// ∂vec(M)/∂θ (9 × 9, row 3·i + j is M_ij) for M = E⁻¹·diag(1/K).
@@ -73,86 +53,165 @@ fn dm_dparams(model: &GyroModel, e_inv: &Matrix3<f64>, m: &Matrix3<f64>) -> [[f6
     d
 }
 
-impl LeastSquaresProblem<f64, Dyn, Dyn> for RotationProblem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
+/// One pair's unweighted rows at a model: rotation, residuals, ∂r/∂θ and ∂r/∂b of each end.
+#[derive(Clone, Copy, Debug)]
+struct PairRows {
+    c: Matrix3<f64>,
+    r: [f64; 2],
+    dr: [[f64; 9]; 2],
+    dr_db: [[Vector3<f64>; 2]; 2],
+}
 
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.model.set_params(x.as_slice());
+/// The rows of `pair` at M, with dm = ∂vec(M)/∂θ.
+fn pair_rows(pair: &Pair, m: &Matrix3<f64>, dm: &[[f64; 9]; 9]) -> PairRows {
+    let int = rotation_and_derivative(m, pair.motion.followed(&pair.bias, pair.t_bias));
+    let up = int.c.transpose() * pair.up_from;
+    // d(up) = [up×]·δφ, δφ = G·vec(δM) − H_e·M·δb_e.
+    let s = skew(&up);
+    let dphi_db = [int.h[0] * m, int.h[1] * m];
+    let mut out = PairRows {
+        c: int.c,
+        r: [0.0; 2],
+        dr: [[0.0; 9]; 2],
+        dr_db: [[Vector3::zeros(); 2]; 2],
+    };
+    for (row, e) in pair.basis.iter().enumerate() {
+        out.r[row] = e.dot(&up);
+        let es = s.transpose() * e; // eᵀ·[up×] as a column
+        let mut dvec = [0.0; 9];
+        for (col, d) in dvec.iter_mut().enumerate() {
+            *d = (0..3).map(|a| es[a] * int.g[a][col]).sum();
+        }
+        for q in 0..9 {
+            out.dr[row][q] = (0..9).map(|col| dvec[col] * dm[col][q]).sum();
+        }
+        for end in 0..2 {
+            out.dr_db[row][end] = -(dphi_db[end].transpose() * es);
+        }
     }
+    out
+}
 
-    fn params(&self) -> DVector<f64> {
-        DVector::from_row_slice(&self.model.params())
+/// A fit linearized at its model: the weighted residuals and Jacobian, and what the
+/// leave-one-turn-out check and the bias models need of each turn.
+#[derive(Clone, Debug)]
+pub struct Linearization {
+    /// Weighted residuals, two per pair.
+    pub r: DVector<f64>,
+    /// Their Jacobian with respect to the nine parameters.
+    pub jac: DMatrix<f64>,
+    /// 1/σ of each pair's residuals.
+    pub weights: Vec<f64>,
+    /// Unweighted ∂r/∂b of each pair: [row][end] (end 0: the first rest's bias).
+    pub dr_db: Vec<[[Vector3<f64>; 2]; 2]>,
+    /// Each pair's rotation.
+    pub rotations: Vec<Matrix3<f64>>,
+}
+
+/// All pairs' rows at `model` (pairs in parallel; the result does not depend on the thread
+/// count), weighted by `weights`.
+fn linearize(pairs: &[Pair], model: &GyroModel, weights: &[f64]) -> Option<Linearization> {
+    use rayon::prelude::*;
+    let e_inv = model.misalignment.try_inverse()?;
+    let m = model.inverse_matrix()?;
+    let dm = dm_dparams(model, &e_inv, &m);
+    let rows: Vec<PairRows> = pairs.par_iter().map(|p| pair_rows(p, &m, &dm)).collect();
+    Some(weigh(&rows, weights))
+}
+
+fn weigh(rows: &[PairRows], weights: &[f64]) -> Linearization {
+    let n = 2 * rows.len();
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, 9);
+    for (p, (pr, w)) in rows.iter().zip(weights).enumerate() {
+        for row in 0..2 {
+            r[2 * p + row] = pr.r[row] * w;
+            for q in 0..9 {
+                jac[(2 * p + row, q)] = pr.dr[row][q] * w;
+            }
+        }
     }
-
-    fn residuals(&self) -> Option<DVector<f64>> {
-        let m = self.model.inverse_matrix()?;
-        Some(self.residuals_of(&m))
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        Some(self.linearize()?.1)
+    Linearization {
+        r,
+        jac,
+        weights: weights.to_vec(),
+        dr_db: rows.iter().map(|p| p.dr_db).collect(),
+        rotations: rows.iter().map(|p| p.c).collect(),
     }
 }
 
-/// One pair's rotation, residuals and Jacobian rows.
-type PairRows = (Matrix3<f64>, [f64; 2], [[f64; 9]; 2]);
+/// The Gauss–Newton step δ minimising |r + J·δ|², by the normal equations (Cholesky), or by
+/// the SVD when they are singular (the rank check afterwards names what is unobservable).
+pub(crate) fn gauss_newton_step(jac: &DMatrix<f64>, r: &DVector<f64>) -> SVector<f64, 9> {
+    let a = jac.transpose() * jac;
+    let g = jac.transpose() * r;
+    let sol = match a.clone().cholesky() {
+        Some(ch) => ch.solve(&g),
+        None => a
+            .svd(true, true)
+            .solve(&g, 1e-14)
+            .unwrap_or_else(|_| g.clone() * 0.0),
+    };
+    SVector::<f64, 9>::from_iterator(sol.iter().map(|v| -v))
+}
 
-/// All pairs' residuals, the Jacobian and each pair's rotation.
-type Linearization = (DVector<f64>, DMatrix<f64>, Vec<Matrix3<f64>>);
+/// At most this many Gauss–Newton steps: from the start scale the fit converges in 3–6.
+const MAX_STEPS: usize = 40;
 
-impl RotationProblem<'_> {
-    /// The rotation, residuals and Jacobian rows of `pair` at M, with dm = ∂vec(M)/∂θ.
-    fn pair_rows(pair: &Pair, m: &Matrix3<f64>, dm: &[[f64; 9]; 9]) -> PairRows {
-        let (c, g) = rotation_and_derivative(m, pair.motion.increments(&pair.bias));
-        let up = c.transpose() * pair.up_from;
-        // d(up) = [up×]·δφ, δφ = G·vec(δM).
-        let s = skew(&up);
-        let mut r = [0.0; 2];
-        let mut rows = [[0.0; 9]; 2];
-        for (row, e) in pair.basis.iter().enumerate() {
-            r[row] = e.dot(&up) * pair.weight;
-            let es = s.transpose() * e; // eᵀ·[up×] as a column
-            let mut dvec = [0.0; 9];
-            for (col, d) in dvec.iter_mut().enumerate() {
-                *d = (0..3).map(|a| es[a] * g[a][col]).sum();
-            }
-            for q in 0..9 {
-                let v: f64 = (0..9).map(|col| dvec[col] * dm[col][q]).sum();
-                rows[row][q] = v * pair.weight;
-            }
-        }
-        (c, r, rows)
-    }
+/// Stops when no parameter moves by more than this (K relative, E in rad).
+const STEP_TOL: f64 = 1e-12;
 
-    /// Residuals, Jacobian and each pair's rotation at the current parameters, in one pass
-    /// over the samples (pairs in parallel; the result does not depend on the thread count).
-    fn linearize(&self) -> Option<Linearization> {
-        use rayon::prelude::*;
-        let e_inv = self.model.misalignment.try_inverse()?;
-        let m = self.model.inverse_matrix()?;
-        let dm = dm_dparams(&self.model, &e_inv, &m);
-        let per_pair: Vec<PairRows> = self
-            .pairs
-            .par_iter()
-            .map(|pair| Self::pair_rows(pair, &m, &dm))
-            .collect();
-        let n = 2 * self.pairs.len();
-        let mut r = DVector::zeros(n);
-        let mut jac = DMatrix::zeros(n, 9);
-        let mut rotations = Vec::with_capacity(self.pairs.len());
-        for (p, (c, rp, rows)) in per_pair.into_iter().enumerate() {
-            for row in 0..2 {
-                r[2 * p + row] = rp[row];
-                for q in 0..9 {
-                    jac[(2 * p + row, q)] = rows[row][q];
+/// Minimises the weighted residuals over K and E from `start` (bias kept), returning the model
+/// and the linearization at it, and the passes over the samples made.
+fn solve(
+    pairs: &[Pair],
+    start: &GyroModel,
+    weights: &[f64],
+) -> Result<(GyroModel, Linearization, usize)> {
+    let singular = || Error::Computation("the gyroscope fit reached a singular scale".into());
+    let mut model = *start;
+    let mut lin = linearize(pairs, &model, weights).ok_or_else(singular)?;
+    let mut passes = 1;
+    for _ in 0..MAX_STEPS {
+        let delta = gauss_newton_step(&lin.jac, &lin.r);
+        let cost = lin.r.norm_squared();
+        let params = model.params();
+        let mut fraction = 1.0;
+        let mut accepted = None;
+        // Backtracking: a full step that does not lower the cost is halved (far from the
+        // solution, the linearization can overshoot).
+        for _ in 0..30 {
+            let mut trial = model;
+            let p: Vec<f64> = (0..9).map(|k| params[k] + fraction * delta[k]).collect();
+            trial.set_params(&p);
+            passes += 1;
+            if let Some(l) = linearize(pairs, &trial, weights) {
+                let c = l.r.norm_squared();
+                if c <= cost * (1.0 + 1e-12) || !(cost > 1e-300) {
+                    accepted = Some((trial, l));
+                    break;
                 }
             }
-            rotations.push(c);
+            fraction *= 0.5;
         }
-        Some((r, jac, rotations))
+        let Some((trial, l)) = accepted else {
+            return Ok((model, lin, passes));
+        };
+        let moved = (0..9)
+            .map(|k| {
+                let scale = if k < 3 { params[k].abs() } else { 1.0 };
+                (fraction * delta[k]).abs() / scale
+            })
+            .fold(0.0, f64::max);
+        model = trial;
+        lin = l;
+        if !(moved > STEP_TOL) {
+            return Ok((model, lin, passes));
+        }
     }
+    Err(Error::Computation(format!(
+        "the gyroscope fit did not converge in {MAX_STEPS} Gauss–Newton steps"
+    )))
 }
 
 /// The direction error (deg) of each pair: the angle between the rotated first direction and
@@ -200,8 +259,10 @@ pub struct RotationFit {
     pub s2: f64,
     /// Each pair's direction error at the solution (deg).
     pub after_deg: Vec<f64>,
-    /// Residual evaluations LM made.
+    /// Passes over the turns' samples the fit made.
     pub evaluations: usize,
+    /// The fit linearized at its solution.
+    pub linearization: Linearization,
 }
 
 /// Below this ratio of the weakest to the strongest RMS rate about any axis, the turns are
@@ -292,7 +353,7 @@ pub struct AccelUncertainty {
 /// change, so nothing is integrated again).
 fn accel_covariance(
     acc: &AccelUncertainty,
-    pairs: &[Pair],
+    weights: &[f64],
     motions: &[Motion],
     rests: &[Rest],
     rotations: &[Matrix3<f64>],
@@ -305,16 +366,16 @@ fn accel_covariance(
             .iter()
             .map(|r| inv.apply(&r.accel_mean).map(|a| a.normalize()))
             .collect::<std::result::Result<_, _>>()?;
-        let mut r = DVector::zeros(2 * pairs.len());
-        for (p, (pair, mo)) in pairs.iter().zip(motions).enumerate() {
+        let mut r = DVector::zeros(2 * weights.len());
+        for (p, (w, mo)) in weights.iter().zip(motions).enumerate() {
             let up = rotations[p].transpose() * ups[mo.from];
             let basis = perpendicular_basis(&ups[mo.from + 1]);
-            r[2 * p] = basis[0].dot(&up) * pair.weight;
-            r[2 * p + 1] = basis[1].dot(&up) * pair.weight;
+            r[2 * p] = basis[0].dot(&up) * w;
+            r[2 * p + 1] = basis[1].dot(&up) * w;
         }
         Ok(r)
     };
-    let mut dr = DMatrix::zeros(2 * pairs.len(), acc.free.len());
+    let mut dr = DMatrix::zeros(2 * weights.len(), acc.free.len());
     for (col, &k) in acc.free.iter().enumerate() {
         let h = 1e-7 * acc.coefficients.0[k].abs().max(1e-2);
         let (mut plus, mut minus) = (acc.coefficients, acc.coefficients);
@@ -330,16 +391,61 @@ fn accel_covariance(
     Ok((&d * &acc.covariance * d.transpose(), in_residuals))
 }
 
-/// Fits K and E from the pairs of consecutive rests, starting from `start` (whose bias is used
-/// and kept). `rate_var` is the white noise variance of one gyroscope sample (rad²/s², per
-/// axis); with the rests' direction uncertainties it weights the pairs. With `accel`, the 1σ
-/// include the accelerometer calibration's uncertainty.
+/// The variance of each pair's residuals: the two directions' (from the accelerometer's
+/// standard errors), the integrated white noise (`rate_var` per sample, rad²/s²), and what the
+/// bias model `track` leaves unknown of the bias over the turn: its values at the two rests
+/// (through the turn's ∂r/∂b) and, when it follows a walk, the walk between them.
+pub fn pair_variances(
+    rests: &[Rest],
+    motions: &[Motion],
+    rate_var: f64,
+    track: &BiasTrack,
+    scale: &Vector3<f64>,
+    dr_db: &[[[Vector3<f64>; 2]; 2]],
+) -> Vec<f64> {
+    motions
+        .iter()
+        .zip(dr_db)
+        .map(|(mo, d)| {
+            let (j, k) = (mo.from, mo.from + 1);
+            let (a, b) = (&rests[j], &rests[k]);
+            let mut v = a.up_sigma.powi(2) + b.up_sigma.powi(2) + rate_var * mo.dt2;
+            // a_rowᵀ·Cov(b_j, b_k)·a_row, averaged over the two rows.
+            let mut from_bias = 0.0;
+            for row in d {
+                for ax in 0..3 {
+                    from_bias += row[0][ax].powi(2) * track.var[j][ax]
+                        + row[1][ax].powi(2) * track.var[k][ax]
+                        + 2.0 * row[0][ax] * row[1][ax] * track.cov_next[j][ax];
+                }
+            }
+            v += 0.5 * from_bias;
+            if track.kind != BiasKind::Constant {
+                let (t0, t1) = (track.t[j], track.t[k]);
+                let (ta, tc) = (mo.t[0], mo.t[mo.t.len() - 1]);
+                let bridge = bridge_integral_var(ta - t0, tc - t0, t1 - t0);
+                v += (0..3)
+                    .map(|ax| (track.walk[ax] / scale[ax]).powi(2) * bridge)
+                    .sum::<f64>()
+                    / 3.0;
+            }
+            v
+        })
+        .collect()
+}
+
+/// Fits K and E from the pairs of consecutive rests, starting from `start` (its bias is not
+/// used: the bias of each turn comes from `track`, and is kept). `rate_var` is the white noise
+/// variance of one gyroscope sample (rad²/s², per axis); with the rests' direction
+/// uncertainties and the bias's it weights the pairs. With `accel`, the 1σ include the
+/// accelerometer calibration's uncertainty.
 pub fn fit_rotations(
     start: &GyroModel,
     rests: &[Rest],
     motions: &[Motion],
     rate_var: f64,
     accel: Option<&AccelUncertainty>,
+    track: &BiasTrack,
 ) -> Result<RotationFit> {
     if 2 * motions.len() < 9 + 3 {
         return Err(Error::Data(format!(
@@ -349,48 +455,40 @@ pub fn fit_rotations(
         )));
     }
     check_excitation(start, motions)?;
-    let sigmas: Vec<f64> = motions
-        .iter()
-        .map(|mo| {
-            let (a, b) = (&rests[mo.from], &rests[mo.from + 1]);
-            (a.up_sigma.powi(2) + b.up_sigma.powi(2) + rate_var * mo.dt2).sqrt()
-        })
-        .collect();
-    // Noise-free data have no σ: equal weights then.
-    let weighted = sigmas.iter().all(|s| *s > 0.0 && s.is_finite());
     let pairs: Vec<Pair> = motions
         .iter()
-        .zip(&sigmas)
-        .map(|(mo, s)| Pair {
+        .map(|mo| Pair {
             motion: mo,
-            bias: start.bias,
+            bias: [track.bias[mo.from], track.bias[mo.from + 1]],
+            t_bias: [track.t[mo.from], track.t[mo.from + 1]],
             up_from: rests[mo.from].up,
             basis: perpendicular_basis(&rests[mo.from + 1].up),
-            weight: if weighted { 1.0 / s } else { 1.0 },
         })
         .collect();
-    let problem = RotationProblem {
-        pairs: &pairs,
-        model: *start,
-    };
-    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
-    if !report.termination.was_successful() {
-        return Err(Error::Computation(format!(
-            "the gyroscope fit did not converge: {:?}",
-            report.termination
-        )));
-    }
-    let model = problem.model;
+    // The weights come from the start's ∂r/∂b, and stay fixed through the fit.
+    let ones = vec![1.0; pairs.len()];
+    let first = linearize(&pairs, start, &ones)
+        .ok_or_else(|| Error::Data("the gyroscope's start scale is singular".into()))?;
+    let sigmas: Vec<f64> =
+        pair_variances(rests, motions, rate_var, track, &start.scale, &first.dr_db)
+            .into_iter()
+            .map(f64::sqrt)
+            .collect();
+    // Noise-free data have no σ: equal weights then.
+    let weighted = sigmas.iter().all(|s| *s > 0.0 && s.is_finite());
+    let weights: Vec<f64> = sigmas
+        .iter()
+        .map(|s| if weighted { 1.0 / s } else { 1.0 })
+        .collect();
+    let (model, lin, passes) = solve(&pairs, start, &weights)?;
     if !model.params().iter().all(|v| v.is_finite()) || model.inverse_matrix().is_none() {
         return Err(Error::Computation(
             "the gyroscope fit ended on a singular or non-finite result".into(),
         ));
     }
-    let (r, jac, rotations) = problem
-        .linearize()
-        .ok_or(Error::Computation("gyroscope Jacobian".into()))?;
+    let (r, jac) = (&lin.r, &lin.jac);
     let free: Vec<usize> = (0..9).collect();
-    let info = Information::new(&jac, &free);
+    let info = Information::new(jac, &free);
     if info.is_rank_deficient() {
         let mut names: Vec<&'static str> = info.unobservable.iter().map(|&k| NAMES[k]).collect();
         names.dedup();
@@ -399,8 +497,15 @@ pub fn fit_rotations(
     let dof = (r.len() - 9) as f64;
     let (mut s2, mut from_accel) = (r.norm_squared() / dof, None);
     if let Some(acc) = accel {
-        let (cov, in_residuals) =
-            accel_covariance(acc, &pairs, motions, rests, &rotations, &jac, &info.inverse)?;
+        let (cov, in_residuals) = accel_covariance(
+            acc,
+            &weights,
+            motions,
+            rests,
+            &lin.rotations,
+            jac,
+            &info.inverse,
+        )?;
         // The accelerometer's errors are in Σr² too: without their share, s² is the gyroscope
         // and direction noise's alone, and its covariance is not counted twice.
         s2 = ((r.norm_squared() - in_residuals) / dof).max(0.0);
@@ -416,7 +521,7 @@ pub fn fit_rotations(
     }
     let after_deg = motions
         .iter()
-        .zip(&rotations)
+        .zip(&lin.rotations)
         .map(|(mo, c)| angle_deg(&(c.transpose() * rests[mo.from].up), &rests[mo.from + 1].up))
         .collect();
     Ok(RotationFit {
@@ -424,7 +529,8 @@ pub fn fit_rotations(
         std,
         s2,
         after_deg,
-        evaluations: report.number_of_evaluations,
+        evaluations: passes,
+        linearization: lin,
     })
 }
 
@@ -432,7 +538,8 @@ pub fn fit_rotations(
 mod tests {
     use super::*;
 
-    /// The analytic Jacobian of the whole problem against central differences of its residuals.
+    /// The analytic Jacobian of the whole problem, and each turn's ∂r/∂b, against central
+    /// differences of its residuals.
     #[test]
     fn jacobian_matches_central_differences() {
         let mut model = GyroModel::ideal(1.02);
@@ -458,46 +565,66 @@ mod tests {
                 dt2: 150.0,
             })
             .collect();
-        let pairs: Vec<Pair> = motions
+        let mut pairs: Vec<Pair> = motions
             .iter()
             .enumerate()
             .map(|(p, motion)| {
                 let up = Vector3::new(0.3, -0.2 + 0.1 * p as f64, 0.9).normalize();
                 Pair {
                     motion,
-                    bias: Vector3::zeros(),
+                    bias: [
+                        Vector3::new(1e-3, -2e-3, 0.0),
+                        Vector3::new(3e-3, 1e-3, -1e-3),
+                    ],
+                    t_bias: [-20.0, 170.0],
                     up_from: up,
                     basis: perpendicular_basis(&Vector3::new(0.1, 0.7, 0.6).normalize()),
-                    weight: 2.0 + p as f64,
                 }
             })
             .collect();
-        let mut problem = RotationProblem {
-            pairs: &pairs,
-            model,
+        let weights: Vec<f64> = (0..4).map(|p| 2.0 + p as f64).collect();
+        let lin = linearize(&pairs, &model, &weights).unwrap();
+        let x = model.params();
+        let h = 1e-7;
+        let at = |pairs: &[Pair], p: &[f64]| {
+            let mut m = model;
+            m.set_params(p);
+            linearize(pairs, &m, &weights).unwrap().r
         };
-        let jac = problem.jacobian().unwrap();
-        let x = problem.params();
         for q in 0..9 {
-            let h = 1e-7;
-            let mut plus = x.clone();
+            let (mut plus, mut minus) = (x, x);
             plus[q] += h;
-            problem.set_params(&plus);
-            let rp = problem.residuals().unwrap();
-            let mut minus = x.clone();
             minus[q] -= h;
-            problem.set_params(&minus);
-            let rm = problem.residuals().unwrap();
-            problem.set_params(&x);
-            let num = (rp - rm) / (2.0 * h);
+            let num = (at(&pairs, &plus) - at(&pairs, &minus)) / (2.0 * h);
             for row in 0..num.len() {
+                let a = lin.jac[(row, q)];
                 assert!(
-                    (num[row] - jac[(row, q)]).abs() < 1e-7 * (1.0 + jac[(row, q)].abs()),
-                    "{} row {row}: {} vs {}",
+                    (num[row] - a).abs() < 1e-7 * (1.0 + a.abs()),
+                    "{} row {row}: {} vs {a}",
                     NAMES[q],
                     num[row],
-                    jac[(row, q)]
                 );
+            }
+        }
+        for end in 0..2 {
+            for ax in 0..3 {
+                let shifted = |pairs: &mut Vec<Pair>, s: f64| {
+                    for p in pairs.iter_mut() {
+                        p.bias[end][ax] += s;
+                    }
+                };
+                shifted(&mut pairs, h);
+                let plus = at(&pairs, &x);
+                shifted(&mut pairs, -2.0 * h);
+                let minus = at(&pairs, &x);
+                shifted(&mut pairs, h);
+                for p in 0..4 {
+                    for row in 0..2 {
+                        let num = (plus[2 * p + row] - minus[2 * p + row]) / (2.0 * h);
+                        let a = lin.dr_db[p][row][end][ax] * weights[p];
+                        assert!((num - a).abs() < 1e-6 * (1.0 + a.abs()), "{num} vs {a}");
+                    }
+                }
             }
         }
     }

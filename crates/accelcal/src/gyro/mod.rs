@@ -5,14 +5,18 @@
 //! observable. The bias b is the weighted mean of the gyroscope over every rest (with a drift
 //! check between the first and the last rest); K and E come from the rotations between
 //! consecutive rests ([`fit`]): the calibrated rate integrated over a motion must turn the
-//! first rest's gravity direction into the next one's. A Ferraris session's labelled turns
-//! give the closed-form calibration of [`ferraris`].
+//! first rest's gravity direction into the next one's, with the bias during the turn followed
+//! from the rests on either side ([`bias`]; the model chosen by the leave-one-turn-out error
+//! of [`loto`]). A Ferraris session's labelled turns give the closed-form calibration of
+//! [`ferraris`].
 //!
-//! At rest a gyroscope also reads the Earth's rotation (up to 15 °/h); the bias absorbs its
-//! mean over the rests, which is far below a MEMS gyroscope's own bias.
+//! At rest a gyroscope also reads the Earth's rotation (up to 15 °/h) projected on its axes;
+//! each rest's bias holds that projection, and across a turn it is interpolated with the bias.
 
+pub mod bias;
 pub mod ferraris;
 pub mod fit;
+pub mod loto;
 pub mod model;
 pub mod motion;
 pub mod so3;
@@ -23,7 +27,9 @@ use crate::detect::Interval;
 use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
 use crate::model::Inverse;
+pub use bias::{BiasKind, BiasTrack};
 pub use fit::AccelUncertainty;
+use loto::rms;
 use motion::{Motion, Rest};
 use nalgebra::{Matrix3, Vector3};
 
@@ -69,7 +75,7 @@ impl Drift {
 }
 
 /// How the gyroscope calibration was obtained: the `fit` of the file's `gyroscope` object.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct GyroFitSummary {
     /// "rotations" (hand-held log) or "ferraris" (labelled turns).
     pub method: String,
@@ -80,6 +86,14 @@ pub struct GyroFitSummary {
     pub rms_direction_error_deg: [f64; 2],
     /// The bias change between the first and last rest, when there are two rests.
     pub drift: Option<Drift>,
+    /// The bias followed through the log (rotations fit): the model and its value at every
+    /// rest. The model's `bias` is the rests' weighted mean, for other logs.
+    pub bias: Option<BiasTrack>,
+    /// RMS over the pairs of the direction error predicted by the fit without the pair (deg).
+    pub loto_rms_deg: Option<f64>,
+    /// The same RMS for each bias model considered (to first order in the change of model),
+    /// from which the model was chosen.
+    pub bias_models_loto_deg: Vec<(BiasKind, f64)>,
 }
 
 /// A gyroscope calibration: what the calibration file's `gyroscope` object holds.
@@ -106,6 +120,9 @@ pub struct PairError {
     pub before_deg: f64,
     /// Direction error with the calibrated rate (deg).
     pub after_deg: f64,
+    /// Direction error predicted by the fit without this pair (deg); None for a fit without
+    /// redundancy (Ferraris).
+    pub loto_deg: Option<f64>,
 }
 
 /// A calibration with its per-pair detail and what the user should be told.
@@ -130,6 +147,8 @@ pub struct GyroOptions {
     pub unit: String,
     /// Time cut from each end of every static interval (s), at most a quarter of it.
     pub margin_s: f64,
+    /// The bias model; None: the one with the smallest leave-one-turn-out error.
+    pub bias_model: Option<BiasKind>,
 }
 
 impl Default for GyroOptions {
@@ -137,6 +156,7 @@ impl Default for GyroOptions {
         GyroOptions {
             unit: "rad/s".into(),
             margin_s: 0.25,
+            bias_model: None,
         }
     }
 }
@@ -240,10 +260,6 @@ fn start_scale(unit: &str, bias: &Vector3<f64>, rests: &[Rest], motions: &[Motio
         .0
 }
 
-fn rms(v: &[f64]) -> f64 {
-    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
-}
-
 /// The accelerometer's calibration with its covariance, from the LM fit of `model` on the
 /// static `intervals` (the same deterministic fit the log calibration made).
 pub fn accel_uncertainty(intervals: &[Interval], model: crate::Model) -> Result<AccelUncertainty> {
@@ -308,7 +324,13 @@ pub fn calibrate_gyro(
         .sum::<Vector3<f64>>()
         / n_total.max(1) as f64;
     let rate_var = pooled.mean() / (k0 * k0);
-    let solved = fit::fit_rotations(&start, &rests, &motions, rate_var, accel_uncertainty)?;
+    let (solved, track, models) =
+        fit_followed(&start, &rests, &motions, rate_var, accel_uncertainty, opts)?;
+    let loto = loto::leave_one_out(
+        &solved.linearization.r,
+        &solved.linearization.jac,
+        &solved.linearization.weights,
+    );
     let before_model = GyroModel::ideal(k0);
     let before = fit::direction_errors(&before_model, &rests, &motions)?;
     let after = &solved.after_deg;
@@ -320,17 +342,27 @@ pub fn calibrate_gyro(
             t_to: rests[mo.from + 1].t_mid,
             before_deg: before[p],
             after_deg: after[p],
+            loto_deg: Some(loto[p]),
         })
         .collect();
-    let drift = checked_drift(&rests, &solved.model.scale, &mut warnings);
+    // A followed bias leaves no drift in the turns: the check warns of a constant one only.
+    let drift = if track.kind == BiasKind::Constant {
+        checked_drift(&rests, &solved.model.scale, &mut warnings)
+    } else {
+        drift(&rests, &solved.model.scale)
+    };
     let mut misalignment = Matrix3::zeros();
     for (p, &(r, c)) in model::E_CELLS.iter().enumerate() {
         misalignment[(r, c)] = solved.std[3 + p];
     }
+    let model = GyroModel {
+        bias,
+        ..solved.model
+    };
     Ok(GyroOutcome {
         calibration: GyroCalibration {
             unit: opts.unit.clone(),
-            model: solved.model,
+            model,
             std: GyroStd {
                 scale: Vector3::new(solved.std[0], solved.std[1], solved.std[2]),
                 bias: bias_sigma,
@@ -341,10 +373,70 @@ pub fn calibrate_gyro(
                 pairs: motions.len(),
                 rms_direction_error_deg: [rms(&before), rms(after)],
                 drift,
+                bias: Some(track),
+                loto_rms_deg: Some(rms(&loto)),
+                bias_models_loto_deg: models,
             },
         },
         pairs,
         s2: Some(solved.s2),
         warnings,
     })
+}
+
+/// The fit with the bias followed by `opts.bias_model`, or, when it is None, by the model of
+/// the smallest leave-one-turn-out error: the smoothed walk is fitted, the other models are
+/// judged from its linearization, and the one chosen is fitted in full. Returns the fit, the
+/// bias track it used and every model's leave-one-turn-out RMS (deg).
+fn fit_followed(
+    start: &GyroModel,
+    rests: &[Rest],
+    motions: &[Motion],
+    rate_var: f64,
+    accel: Option<&AccelUncertainty>,
+    opts: &GyroOptions,
+) -> Result<(fit::RotationFit, BiasTrack, Vec<(BiasKind, f64)>)> {
+    let walk = bias::estimate_walk(rests);
+    if let Some(kind) = opts.bias_model {
+        let track = bias::track(rests, kind, &walk);
+        let solved = fit::fit_rotations(start, rests, motions, rate_var, accel, &track)?;
+        return Ok((solved, track, Vec::new()));
+    }
+    let base = bias::track(rests, BiasKind::Smoothed, &walk);
+    let solved = fit::fit_rotations(start, rests, motions, rate_var, accel, &base)?;
+    let lin = &solved.linearization;
+    let turns: Vec<usize> = motions.iter().map(|m| m.from).collect();
+    let mut models = Vec::new();
+    let mut best: Option<(BiasTrack, f64)> = None;
+    for kind in [BiasKind::Constant, BiasKind::Smoothed, BiasKind::Linear] {
+        let track = bias::track(rests, kind, &walk);
+        let weights: Vec<f64> = fit::pair_variances(
+            rests,
+            motions,
+            rate_var,
+            &track,
+            &solved.model.scale,
+            &lin.dr_db,
+        )
+        .into_iter()
+        .map(|v| if v > 0.0 { v.powf(-0.5) } else { 1.0 })
+        .collect();
+        let (r, jac) = loto::shifted(lin, &base, &track, &turns, &weights);
+        let e = rms(&loto::leave_one_out(&r, &jac, &weights));
+        models.push((kind, e));
+        // Ties go to the simpler model (the order of this loop).
+        if best.as_ref().is_none_or(|b| e < b.1 * (1.0 - 1e-9)) {
+            best = Some((track, e));
+        }
+    }
+    let (track, _) = best.expect("three models");
+    if track.kind == BiasKind::Smoothed || track.bias == base.bias {
+        return Ok((solved, track, models));
+    }
+    let again = GyroModel {
+        bias: start.bias,
+        ..solved.model
+    };
+    let refit = fit::fit_rotations(&again, rests, motions, rate_var, accel, &track)?;
+    Ok((refit, track, models))
 }

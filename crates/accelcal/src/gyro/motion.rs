@@ -57,6 +57,26 @@ impl Motion<'_> {
     ) -> impl Iterator<Item = Vector3<f64>> + 'b {
         self.steps().map(move |(w, dt)| (w - bias) * dt)
     }
+
+    /// Each step's (raw − b(t))·dt, dt and u, with the bias b(t) linear in time from `bias[0]`
+    /// at `t_bias[0]` to `bias[1]` at `t_bias[1]` (the rests on either side), taken at the
+    /// step's middle, whose place between the two is u.
+    pub fn followed<'b>(
+        &'b self,
+        bias: &'b [Vector3<f64>; 2],
+        t_bias: [f64; 2],
+    ) -> impl Iterator<Item = (Vector3<f64>, f64, f64)> + 'b {
+        let span = t_bias[1] - t_bias[0];
+        self.raw.iter().zip(self.t.windows(2)).map(move |(w, t)| {
+            let dt = t[1] - t[0];
+            let u = if span > 0.0 {
+                (0.5 * (t[0] + t[1]) - t_bias[0]) / span
+            } else {
+                0.5
+            };
+            ((w - bias[0] * (1.0 - u) - bias[1] * u) * dt, dt, u)
+        })
+    }
 }
 
 /// Cuts `margin_s` from each end of every interval (at most a quarter of its length): the

@@ -117,19 +117,36 @@ pub fn rotation(m: &Matrix3<f64>, z: impl IntoIterator<Item = Vector3<f64>>) -> 
     q.normalized().matrix()
 }
 
-/// C as [`rotation`] and G (3 × 9), the derivative of C's right perturbation with respect to
-/// the entries of M (column 3·i + j is ∂/∂M_ij): C(M + δM) = C·exp(G·vec(δM)) to first order.
-/// With C_k the product up to step k, δφ = Cᵀ·Σ_k C_k·J_r(φ_k)·δM·z_k.
+/// A motion's rotation with its first-order corrections: C(M + δM, b + δb) =
+/// C·exp(G·vec(δM) − H₀·M·δb₀ − H₁·M·δb₁), with δb₀ and δb₁ the changes of the bias at the two
+/// ends of the interpolation (the rests on either side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Integrated {
+    /// The rotation C (body at the end to body at the start).
+    pub c: Matrix3<f64>,
+    /// ∂φ/∂vec(M) (3 × 9, column 3·i + j is ∂/∂M_ij).
+    pub g: [[f64; 9]; 3],
+    /// Cᵀ·Σ_k C_k·J_r(φ_k)·(1 − u_k)·dt_k and Cᵀ·Σ_k C_k·J_r(φ_k)·u_k·dt_k.
+    pub h: [Matrix3<f64>; 2],
+}
+
+/// C as [`rotation`], with G and H of [`Integrated`], of a motion whose steps are
+/// (z_k, dt_k, u_k): z_k = (raw_k − b(t_k))·dt_k and u_k the step's place between the two
+/// bias points (0 at the first, 1 at the second). With C_k the product up to step k,
+/// δφ = Cᵀ·Σ_k C_k·J_r(φ_k)·(δM·z_k − M·δb(t_k)·dt_k).
 pub fn rotation_and_derivative(
     m: &Matrix3<f64>,
-    z: impl IntoIterator<Item = Vector3<f64>>,
-) -> (Matrix3<f64>, [[f64; 9]; 3]) {
+    steps: impl IntoIterator<Item = (Vector3<f64>, f64, f64)>,
+) -> Integrated {
     let mut q = Quat::IDENTITY;
     let mut g = [[0.0; 9]; 3];
-    for zk in z {
+    let mut h = [Matrix3::zeros(); 2];
+    for (zk, dt, u) in steps {
         let phi = m * zk;
         q = q.mul(&Quat::exp(&phi));
         let b = q.matrix() * right_jacobian(&phi);
+        h[0] += b * ((1.0 - u) * dt);
+        h[1] += b * (u * dt);
         for a in 0..3 {
             for i in 0..3 {
                 let bai = b[(a, i)];
@@ -147,7 +164,11 @@ pub fn rotation_and_derivative(
             out[a][col] = (0..3).map(|r| ct[(a, r)] * g[r][col]).sum();
         }
     }
-    (c, out)
+    Integrated {
+        c,
+        g: out,
+        h: [ct * h[0], ct * h[1]],
+    }
 }
 
 #[cfg(test)]
@@ -211,24 +232,59 @@ mod tests {
     #[test]
     fn derivative_matches_central_differences() {
         let m = Matrix3::new(1.01, 0.003, -0.002, 0.001, 0.98, 0.004, -0.003, 0.002, 1.02);
-        let z: Vec<Vector3<f64>> = (0..200)
+        let raw: Vec<Vector3<f64>> = (0..200)
             .map(|k| {
                 let t = k as f64 / 200.0;
-                Vector3::new((6.0 * t).sin(), 1.5 * t, (3.0 * t).cos()) * 0.01
+                Vector3::new((6.0 * t).sin(), 1.5 * t, (3.0 * t).cos())
             })
             .collect();
-        let (c, g) = rotation_and_derivative(&m, z.iter().copied());
-        assert!((c - rotation(&m, z.iter().copied())).amax() < 1e-15);
+        let dt = 0.01;
+        // The bias moves from b0 to b1 over the 200 steps.
+        let steps = |b0: Vector3<f64>, b1: Vector3<f64>| -> Vec<(Vector3<f64>, f64, f64)> {
+            raw.iter()
+                .enumerate()
+                .map(|(k, w)| {
+                    let u = (k as f64 + 0.5) / 200.0;
+                    ((w - b0 * (1.0 - u) - b1 * u) * dt, dt, u)
+                })
+                .collect()
+        };
+        let (b0, b1) = (Vector3::new(0.1, -0.2, 0.05), Vector3::new(0.15, -0.1, 0.0));
+        let z = steps(b0, b1);
+        let of =
+            |m: &Matrix3<f64>, z: &[(Vector3<f64>, f64, f64)]| rotation(m, z.iter().map(|s| s.0));
+        let int = rotation_and_derivative(&m, z.iter().copied());
+        assert!((int.c - of(&m, &z)).amax() < 1e-15);
         let h = 1e-6;
         for i in 0..3 {
             for j in 0..3 {
                 let mut d = Matrix3::zeros();
                 d[(i, j)] = h;
-                let plus = small_log(&(c.transpose() * rotation(&(m + d), z.iter().copied())));
-                let minus = small_log(&(c.transpose() * rotation(&(m - d), z.iter().copied())));
+                let plus = small_log(&(int.c.transpose() * of(&(m + d), &z)));
+                let minus = small_log(&(int.c.transpose() * of(&(m - d), &z)));
                 let num = (plus - minus) / (2.0 * h);
                 for a in 0..3 {
-                    assert!((num[a] - g[a][3 * i + j]).abs() < 1e-8, "{i}{j}{a}");
+                    assert!((num[a] - int.g[a][3 * i + j]).abs() < 1e-8, "{i}{j}{a}");
+                }
+            }
+        }
+        for (end, hm) in int.h.iter().enumerate() {
+            let analytic = -(hm * m);
+            for i in 0..3 {
+                let mut d = Vector3::zeros();
+                d[i] = h;
+                let shifted = |s: f64| {
+                    let (mut c0, mut c1) = (b0, b1);
+                    if end == 0 {
+                        c0 += d * s;
+                    } else {
+                        c1 += d * s;
+                    }
+                    small_log(&(int.c.transpose() * of(&m, &steps(c0, c1))))
+                };
+                let num = (shifted(1.0) - shifted(-1.0)) / (2.0 * h);
+                for a in 0..3 {
+                    assert!((num[a] - analytic[(a, i)]).abs() < 1e-8, "end {end} {i}{a}");
                 }
             }
         }

@@ -214,9 +214,28 @@ pub fn gyro_to_json(g: &GyroCalibration) -> Value {
             "rms_direction_error_deg": {
                 "before": g.fit.rms_direction_error_deg[0],
                 "after": g.fit.rms_direction_error_deg[1],
+                "leave_one_turn_out": g.fit.loto_rms_deg,
             },
             "drift": drift,
+            "bias_model": g.fit.bias.as_ref().map(|b| bias_model_json(b, &g.fit)),
         }
+    })
+}
+
+/// The `bias_model` of a gyroscope fit: the model, the walk, every model's
+/// leave-one-turn-out RMS, and the bias at each rest's middle.
+fn bias_model_json(b: &crate::gyro::BiasTrack, fit: &GyroFitSummary) -> Value {
+    let models: serde_json::Map<String, Value> = fit
+        .bias_models_loto_deg
+        .iter()
+        .map(|(k, e)| (k.name().to_string(), json!(e)))
+        .collect();
+    json!({
+        "kind": b.kind.name(),
+        "walk_per_sqrt_s": vector(&b.walk),
+        "leave_one_turn_out_deg": models,
+        "rests": b.t.iter().zip(&b.bias).map(|(t, v)| json!({"t": t, "bias": vector(v)}))
+            .collect::<Vec<_>>(),
     })
 }
 
@@ -317,6 +336,19 @@ pub fn parse_gyroscope(file: &str, v: &Value) -> Result<Option<GyroCalibration>>
             seconds: d.get("seconds")?.as_f64()?,
         })
     });
+    let bias = match f.get("bias_model").filter(|b| !b.is_null()) {
+        Some(b) => Some(parse_bias_model(b, &bad, &vec3)?),
+        None => None,
+    };
+    let loto_rms_deg = rms["leave_one_turn_out"].as_f64();
+    let bias_models_loto_deg = f["bias_model"]["leave_one_turn_out_deg"]
+        .as_object()
+        .map(|m| {
+            m.iter()
+                .filter_map(|(k, v)| Some((crate::gyro::BiasKind::from_name(k)?, v.as_f64()?)))
+                .collect()
+        })
+        .unwrap_or_default();
     Ok(Some(GyroCalibration {
         unit,
         model,
@@ -329,8 +361,62 @@ pub fn parse_gyroscope(file: &str, v: &Value) -> Result<Option<GyroCalibration>>
                 rms["after"].as_f64().unwrap_or(0.0),
             ],
             drift,
+            bias,
+            loto_rms_deg,
+            bias_models_loto_deg,
         },
     }))
+}
+
+/// The followed bias of `gyroscope.fit.bias_model`: its kind and the rests' times (increasing)
+/// and biases; the variances are not recorded.
+fn parse_bias_model(
+    b: &Value,
+    bad: &dyn Fn(String) -> Error,
+    vec3: &dyn Fn(Option<&Value>, &str) -> Result<Vector3<f64>>,
+) -> Result<crate::gyro::BiasTrack> {
+    let name = "fit.bias_model";
+    let kind = b["kind"]
+        .as_str()
+        .and_then(crate::gyro::BiasKind::from_name)
+        .ok_or_else(|| {
+            bad(format!(
+                "field 'gyroscope.{name}.kind' must be \"constant\", \"linear\" or \"smoothed\""
+            ))
+        })?;
+    let walk = vec3(b.get("walk_per_sqrt_s"), &format!("{name}.walk_per_sqrt_s"))?;
+    let rests = b["rests"]
+        .as_array()
+        .filter(|r| !r.is_empty())
+        .ok_or_else(|| {
+            bad(format!(
+                "field 'gyroscope.{name}.rests' must be a non-empty list"
+            ))
+        })?;
+    let (mut t, mut bias) = (Vec::new(), Vec::new());
+    for (i, r) in rests.iter().enumerate() {
+        let ti = r["t"].as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+            bad(format!(
+                "field 'gyroscope.{name}.rests[{i}].t' is not a finite number"
+            ))
+        })?;
+        if t.last().is_some_and(|&last| ti <= last) {
+            return Err(bad(format!(
+                "field 'gyroscope.{name}.rests[{i}].t' is not after the rest before it"
+            )));
+        }
+        t.push(ti);
+        bias.push(vec3(r.get("bias"), &format!("{name}.rests[{i}].bias"))?);
+    }
+    let n = t.len();
+    Ok(crate::gyro::BiasTrack {
+        kind,
+        walk,
+        t,
+        bias,
+        var: vec![Vector3::zeros(); n],
+        cov_next: vec![Vector3::zeros(); n - 1],
+    })
 }
 
 #[cfg(test)]
@@ -437,6 +523,22 @@ mod tests {
                     sigma_deg_per_h: Vector3::repeat(4.0),
                     seconds: 150.0,
                 }),
+                bias: Some(crate::gyro::BiasTrack {
+                    kind: crate::gyro::BiasKind::Smoothed,
+                    walk: Vector3::new(1e-4, 2e-4, 3e-4),
+                    t: vec![1.5, 7.25],
+                    bias: vec![
+                        Vector3::new(0.01, 0.02, 0.03),
+                        Vector3::new(0.011, 0.019, 0.03),
+                    ],
+                    var: vec![Vector3::zeros(); 2],
+                    cov_next: vec![Vector3::zeros()],
+                }),
+                loto_rms_deg: Some(0.07),
+                bias_models_loto_deg: vec![
+                    (crate::gyro::BiasKind::Constant, 0.09),
+                    (crate::gyro::BiasKind::Smoothed, 0.07),
+                ],
             },
         };
         let v = to_json_with_gyro(&c, Some(&g));
@@ -456,6 +558,15 @@ mod tests {
         assert_eq!(
             e,
             "c.json: field 'gyroscope.scale' must be a list of 3 numbers"
+        );
+        let mut unordered = v.clone();
+        unordered["gyroscope"]["fit"]["bias_model"]["rests"][1]["t"] = json!(1.0);
+        let e = parse_gyroscope("c.json", &unordered)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "c.json: field 'gyroscope.fit.bias_model.rests[1].t' is not after the rest before it"
         );
     }
 }

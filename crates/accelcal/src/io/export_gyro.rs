@@ -104,7 +104,7 @@ mod tests {
                 method: "rotations".into(),
                 pairs: 20,
                 rms_direction_error_deg: [1.0, 0.01],
-                drift: None,
+                ..GyroFitSummary::default()
             },
         }
     }
