@@ -32,6 +32,10 @@ pub struct Args {
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
+    /// Remove the gyroscope's bias as the calibration followed it through its log (between
+    /// the rests, in time), not its mean: for the log the calibration was made from.
+    #[arg(long = "followed-bias")]
+    followed_bias: bool,
 }
 
 /// Runs `accelcal apply`.
@@ -60,7 +64,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let [ax, ay, az] = accel;
     let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
-    if let Some(w) = super::gyro_fit::apply(&a.calibration, &log)? {
+    if let Some(w) = super::gyro_fit::apply(&a.calibration, &log, a.followed_bias)? {
         for (axis, name) in ["wx", "wy", "wz"].into_iter().enumerate() {
             replaced.push((name, w.iter().map(|v| v[axis]).collect()));
         }

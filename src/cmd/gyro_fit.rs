@@ -163,6 +163,10 @@ pub fn print_summary(out: &Option<GyroOutcome>) {
     if let Some(d) = &c.fit.drift {
         println!("  bias drift first → last rest: {}", d.describe());
     }
+    c.fit
+        .bias_lines(&m.scale)
+        .iter()
+        .for_each(|l| println!("{l}"));
 }
 
 /// The path of the gyroscope's plot beside `plot`: `NAME.svg` → `NAME-gyro.svg`.
@@ -184,6 +188,13 @@ pub fn plot(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
             Mark::LinePoints,
         )
     };
+    let mut series = vec![
+        series("raw rate (nominal unit, no bias removed)", |p| p.before_deg),
+        series("calibrated", |p| p.after_deg),
+    ];
+    if o.pairs.iter().all(|p| p.loto_deg.is_some()) {
+        series.push(series_of_loto(&mid, &o.pairs));
+    }
     let svg = render_svg(&Chart {
         title: format!(
             "gyroscope: direction error per pair of rests ({} fit)",
@@ -191,10 +202,7 @@ pub fn plot(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
         ),
         x_label: "middle of the turn (s)".into(),
         y_label: "direction error (deg)".into(),
-        series: vec![
-            series("raw rate (nominal unit, no bias removed)", |p| p.before_deg),
-            series("calibrated", |p| p.after_deg),
-        ],
+        series,
         log_y: true,
         markers: Vec::new(),
     })?;
@@ -204,15 +212,41 @@ pub fn plot(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
     Ok(())
 }
 
+/// The out-of-sample series: each pair predicted by the fit without it.
+fn series_of_loto(mid: &[f64], pairs: &[accelcal::gyro::PairError]) -> Series {
+    let points = mid
+        .iter()
+        .zip(pairs)
+        .map(|(m, p)| (*m, p.loto_deg.unwrap_or(0.0)));
+    Series::new(
+        "calibrated without the pair (out of sample)",
+        points.collect(),
+        Mark::LinePoints,
+    )
+}
+
 /// Calibrated rates (rad/s) of a log's gyroscope columns with the calibration file's
-/// gyroscope: None when either is missing.
-pub fn apply(calibration: &Path, log: &Log) -> anyhow::Result<Option<Vec<Vector3<f64>>>> {
+/// gyroscope, its bias followed as the fit followed it when `followed` (for the log the
+/// calibration was made from): None when either is missing.
+pub fn apply(
+    calibration: &Path,
+    log: &Log,
+    followed: bool,
+) -> anyhow::Result<Option<Vec<Vector3<f64>>>> {
     let (Some(g), Some(raw)) = (
         accelcal::io::calibration_file::read_gyroscope(calibration)?,
         &log.gyro,
     ) else {
+        if followed {
+            return usage(
+                "--followed-bias needs a calibration with a gyroscope and a log with one",
+            );
+        }
         return Ok(None);
     };
+    if followed {
+        return Ok(Some(g.calibrate_followed(raw, log.times()?)?));
+    }
     g.model
         .calibrate(raw)
         .map(Some)

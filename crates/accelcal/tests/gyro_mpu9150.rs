@@ -55,3 +55,40 @@ fn five_mpu9150_gyroscopes_against_the_published_table() {
         }
     }
 }
+
+/// The turn check out of sample on the five logs (issue 28): the bias model chosen by the
+/// leave-one-turn-out error is never worse out of sample than the constant bias (the fit before
+/// the bias was followed), and the out-of-sample error lies above the in-sample one, as an error
+/// on turns the fit did not see must.
+#[test]
+fn leave_one_turn_out_of_the_chosen_bias_model_is_no_worse_than_a_constant_bias() {
+    use accelcal::gyro::BiasKind;
+    for i in 0..5 {
+        let (log, acc) = common::mpu9150_calibrated(i);
+        let fit = |bias_model| {
+            let opts = GyroOptions {
+                bias_model,
+                ..GyroOptions::default()
+            };
+            calibrate_gyro_after(&log, &acc, Model::Gauge9, &opts).unwrap()
+        };
+        let (chosen, constant) = (fit(None), fit(Some(BiasKind::Constant)));
+        let c = &chosen.calibration.fit;
+        let loto = c.loto_rms_deg.unwrap();
+        let today = constant.calibration.fit.loto_rms_deg.unwrap();
+        println!(
+            "imu{i}: {} chosen; leave-one-turn-out {loto:.4}° (constant bias {today:.4}°), in \
+             sample {:.4}°; models {:?}",
+            c.bias.as_ref().unwrap().kind.name(),
+            c.rms_direction_error_deg[1],
+            c.bias_models_loto_deg
+        );
+        // The weights come from each fit's start, so the same model fitted from two starts
+        // differs in the 7th digit.
+        assert!(loto <= today * (1.0 + 1e-5), "imu{i}: {loto} vs {today}");
+        assert!(
+            loto > c.rms_direction_error_deg[1] && loto < 0.15,
+            "imu{i}: {loto}"
+        );
+    }
+}

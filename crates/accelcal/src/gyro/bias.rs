@@ -49,7 +49,7 @@ pub struct BiasTrack {
     /// The model.
     pub kind: BiasKind,
     /// The random walk's strength per axis (raw units/√s): the bias's change over t seconds
-    /// has the standard deviation walk·√t. Estimated from the rests; zero for `constant`.
+    /// has the standard deviation walk·√t. Estimated from the rests (used by `smoothed`).
     pub walk: Vector3<f64>,
     /// Middle of each rest (s), increasing.
     pub t: Vec<f64>,
@@ -197,10 +197,7 @@ pub fn track(rests: &[Rest], kind: BiasKind, q: &Vector3<f64>) -> BiasTrack {
             cov_next[j][a] = cov[j];
         }
     }
-    let walk = match kind {
-        BiasKind::Constant => Vector3::zeros(),
-        _ => q.map(f64::sqrt),
-    };
+    let walk = q.map(f64::sqrt);
     BiasTrack {
         kind,
         walk,

@@ -109,6 +109,78 @@ pub struct GyroCalibration {
     pub fit: GyroFitSummary,
 }
 
+impl GyroCalibration {
+    /// Calibrated rates (rad/s) of the log whose gyroscope is `raw` at times `t`, with the bias
+    /// followed as the fit followed it (interpolated between its rests): for the log the
+    /// calibration was made from. The error says why when the file has no followed bias or the
+    /// log's times do not span its rests.
+    pub fn calibrate_followed(&self, raw: &[Vector3<f64>], t: &[f64]) -> Result<Vec<Vector3<f64>>> {
+        let track = self.fit.bias.as_ref().ok_or_else(|| {
+            Error::Data(
+                "the calibration records no followed bias (a Ferraris session or a file from an \
+                 older accelcal): apply it without the followed bias"
+                    .into(),
+            )
+        })?;
+        let m = self
+            .model
+            .inverse_matrix()
+            .ok_or_else(|| Error::Data("the gyroscope's calibration is singular".into()))?;
+        let (first, last) = (track.t[0], track.t[track.t.len() - 1]);
+        let spans = t.first().is_some_and(|&a| a <= first) && t.last().is_some_and(|&b| b >= last);
+        if !spans {
+            return Err(Error::Data(format!(
+                "the log's times ({:.2}–{:.2} s) do not span the calibration's rests ({first:.2}–\
+                 {last:.2} s): the followed bias is for the log the calibration was made from; \
+                 a new log uses the mean bias",
+                t.first().copied().unwrap_or(f64::NAN),
+                t.last().copied().unwrap_or(f64::NAN)
+            )));
+        }
+        Ok(raw
+            .iter()
+            .zip(t)
+            .map(|(w, &tj)| m * (w - track.at(tj)))
+            .collect())
+    }
+}
+
+impl GyroFitSummary {
+    /// The summary's lines about the followed bias and the out-of-sample turn check (none for
+    /// a fit without them).
+    pub fn bias_lines(&self, scale: &Vector3<f64>) -> Vec<String> {
+        let mut lines = Vec::new();
+        if let Some(e) = self.loto_rms_deg {
+            lines.push(format!(
+                "  RMS direction error out of sample (each turn predicted by the fit without it): \
+                 {e:.4}°"
+            ));
+        }
+        if let Some(b) = &self.bias {
+            // raw/√s → (°/h)/√h: the bias's 1σ change over an hour.
+            let w = b.walk.component_div(&scale.abs()) * DEG_PER_H * 60.0;
+            let mut line = format!(
+                "  bias followed across the turns: {} (walk ({:.1}, {:.1}, {:.1}) °/h/√h, {} rests)",
+                b.kind.name(),
+                w.x,
+                w.y,
+                w.z,
+                b.t.len()
+            );
+            if !self.bias_models_loto_deg.is_empty() {
+                let each: Vec<String> = self
+                    .bias_models_loto_deg
+                    .iter()
+                    .map(|(k, e)| format!("{} {e:.4}°", k.name()))
+                    .collect();
+                line += &format!("; out of sample: {}", each.join(", "));
+            }
+            lines.push(line);
+        }
+        lines
+    }
+}
+
 /// One pair's direction error before and after calibration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairError {
