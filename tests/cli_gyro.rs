@@ -157,3 +157,131 @@ fn no_gyro_and_a_second_gyroscope_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("bad.txt:501"), "{}", stderr(&o));
 }
+
+/// A simulated session whose gyroscope bias walks by about 1000 °/h (issue 28): `calibrate`
+/// follows it (not the constant model) and says so, and `apply --followed-bias` removes it at
+/// every rest where the mean bias cannot; a log that does not span the rests is refused.
+#[test]
+fn a_walking_bias_is_followed_and_applied() {
+    use accelcal::coefficients::{COUNT, Coefficients};
+    use accelcal::gyro::{DEG_PER_H, GyroModel};
+    use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log_walking};
+    let mut c = Coefficients([0.0; COUNT]);
+    c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
+    let mut rng = accelcal::simulate::noise_rng(28, 0);
+    let spec = LogSpec {
+        rate: 100.0,
+        static_s: (0..24).map(|i| 2.5 + 0.05 * i as f64).collect(),
+        move_s: (1.0, 2.0),
+        noise_g: 3e-3,
+        gyro_noise: Some(1e-3),
+    };
+    let truth = GyroTruth {
+        model: GyroModel {
+            bias: nalgebra::Vector3::new(0.01, -0.02, 0.005),
+            ..GyroModel::ideal(1.0)
+        },
+        turn_axis: None,
+    };
+    let walk = 1000.0 / DEG_PER_H / 100f64.sqrt();
+    let sim = simulate_imu_log_walking(&c, &truth, walk, &spec, &mut rng);
+    let dir = tempfile::tempdir().unwrap();
+    let text = accelcal::simulate_motion::log_text(&sim.log);
+    std::fs::write(dir.path().join("walk.txt"), &text).unwrap();
+    let columns = "--columns=t,ax,ay,az,wx,wy,wz";
+    let o = accelcal(
+        dir.path(),
+        &[
+            "calibrate",
+            "walk.txt",
+            columns,
+            "--unit",
+            "m/s^2",
+            "--g",
+            "9.81",
+            "--out",
+            "c.json",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        common::stdout(&o).contains("out of sample"),
+        "{}",
+        common::stdout(&o)
+    );
+    let fit = &json(&o)["gyroscope"]["fit"];
+    let model = &fit["bias_model"];
+    assert_ne!(model["kind"], "constant", "{model}");
+    let loto = fit["rms_direction_error_deg"]["leave_one_turn_out"]
+        .as_f64()
+        .unwrap();
+    let constant = model["leave_one_turn_out_deg"]["constant"]
+        .as_f64()
+        .unwrap();
+    assert!(loto < 0.5 * constant, "{loto} vs constant {constant}");
+    assert_eq!(model["rests"].as_array().unwrap().len(), 24);
+
+    // The mean rate over each true rest, calibrated with the mean and the followed bias.
+    let rest_means = |followed: bool| -> Vec<f64> {
+        let mut args = vec![
+            "apply", "c.json", "walk.txt", columns, "--out", "a.csv", "--force",
+        ];
+        if followed {
+            args.push("--followed-bias");
+        }
+        let o = accelcal(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = std::fs::read_to_string(dir.path().join("a.csv")).unwrap();
+        let rows: Vec<Vec<f64>> = out
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        sim.intervals
+            .iter()
+            .map(|&(a, b)| {
+                let inside: Vec<&Vec<f64>> = rows
+                    .iter()
+                    .filter(|r| r[0] > a + 0.3 && r[0] < b - 0.3)
+                    .collect();
+                let mean: Vec<f64> = (4..7)
+                    .map(|k| inside.iter().map(|r| r[k]).sum::<f64>() / inside.len() as f64)
+                    .collect();
+                mean.iter().map(|m| m * m).sum::<f64>().sqrt()
+            })
+            .collect()
+    };
+    let (followed, mean) = (rest_means(true), rest_means(false));
+    let worst = followed.iter().copied().fold(0.0, f64::max);
+    let worst_mean = mean.iter().copied().fold(0.0, f64::max);
+    // 1e-3 rad/s per sample over ≥ 190 samples: 1σ of 7e-5 rad/s per axis.
+    assert!(worst < 5e-4, "followed: {worst}");
+    assert!(
+        worst_mean > 4.0 * worst,
+        "mean bias {worst_mean} vs followed {worst}"
+    );
+
+    // A log that does not span the calibration's rests: the first half of it.
+    let half: String = text
+        .lines()
+        .take(sim.log.len() / 2)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.path().join("half.txt"), half).unwrap();
+    let o = accelcal(
+        dir.path(),
+        &[
+            "apply",
+            "c.json",
+            "half.txt",
+            columns,
+            "--out",
+            "h.csv",
+            "--followed-bias",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("do not span"), "{}", stderr(&o));
+    assert!(!dir.path().join("h.csv").exists());
+}

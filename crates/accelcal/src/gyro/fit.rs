@@ -119,6 +119,20 @@ fn linearize(pairs: &[Pair], model: &GyroModel, weights: &[f64]) -> Option<Linea
     Some(weigh(&rows, weights))
 }
 
+/// `lin` with its rows weighted by `weights` instead of its own.
+fn reweigh(lin: &Linearization, weights: &[f64]) -> Linearization {
+    let mut out = lin.clone();
+    for (p, (w, old)) in weights.iter().zip(&lin.weights).enumerate() {
+        let ratio = w / old;
+        for row in 2 * p..2 * p + 2 {
+            out.r[row] *= ratio;
+            out.jac.row_mut(row).scale_mut(ratio);
+        }
+    }
+    out.weights = weights.to_vec();
+    out
+}
+
 fn weigh(rows: &[PairRows], weights: &[f64]) -> Linearization {
     let n = 2 * rows.len();
     let mut r = DVector::zeros(n);
@@ -158,20 +172,22 @@ pub(crate) fn gauss_newton_step(jac: &DMatrix<f64>, r: &DVector<f64>) -> SVector
 /// At most this many Gauss–Newton steps: from the start scale the fit converges in 3–6.
 const MAX_STEPS: usize = 40;
 
-/// Stops when no parameter moves by more than this (K relative, E in rad).
-const STEP_TOL: f64 = 1e-12;
+/// Stops when no parameter moved by more than this (K relative, E in rad) in the last step:
+/// the convergence is quadratic, so what is left is of the order of its square.
+const STEP_TOL: f64 = 1e-7;
 
-/// Minimises the weighted residuals over K and E from `start` (bias kept), returning the model
-/// and the linearization at it, and the passes over the samples made.
+/// Minimises the weighted residuals over K and E from `start` (bias kept), whose unweighted
+/// linearization is `first`, returning the model and the linearization at it, and the passes
+/// over the samples made.
 fn solve(
     pairs: &[Pair],
     start: &GyroModel,
+    first: &Linearization,
     weights: &[f64],
 ) -> Result<(GyroModel, Linearization, usize)> {
-    let singular = || Error::Computation("the gyroscope fit reached a singular scale".into());
     let mut model = *start;
-    let mut lin = linearize(pairs, &model, weights).ok_or_else(singular)?;
-    let mut passes = 1;
+    let mut lin = reweigh(first, weights);
+    let mut passes = 0;
     for _ in 0..MAX_STEPS {
         let delta = gauss_newton_step(&lin.jac, &lin.r);
         let cost = lin.r.norm_squared();
@@ -480,7 +496,7 @@ pub fn fit_rotations(
         .iter()
         .map(|s| if weighted { 1.0 / s } else { 1.0 })
         .collect();
-    let (model, lin, passes) = solve(&pairs, start, &weights)?;
+    let (model, lin, passes) = solve(&pairs, start, &first, &weights)?;
     if !model.params().iter().all(|v| v.is_finite()) || model.inverse_matrix().is_none() {
         return Err(Error::Computation(
             "the gyroscope fit ended on a singular or non-finite result".into(),
@@ -529,7 +545,7 @@ pub fn fit_rotations(
         std,
         s2,
         after_deg,
-        evaluations: passes,
+        evaluations: passes + 1,
         linearization: lin,
     })
 }

@@ -457,8 +457,8 @@ pub fn calibrate_gyro(
 }
 
 /// The fit with the bias followed by `opts.bias_model`, or, when it is None, by the model of
-/// the smallest leave-one-turn-out error: the smoothed walk is fitted, the other models are
-/// judged from its linearization, and the one chosen is fitted in full. Returns the fit, the
+/// the smallest leave-one-turn-out error: the constant bias is fitted, the other models are
+/// judged from its linearization, and the one chosen, if another, is fitted in full. Returns the fit, the
 /// bias track it used and every model's leave-one-turn-out RMS (deg).
 fn fit_followed(
     start: &GyroModel,
@@ -474,7 +474,7 @@ fn fit_followed(
         let solved = fit::fit_rotations(start, rests, motions, rate_var, accel, &track)?;
         return Ok((solved, track, Vec::new()));
     }
-    let base = bias::track(rests, BiasKind::Smoothed, &walk);
+    let base = bias::track(rests, BiasKind::Constant, &walk);
     let solved = fit::fit_rotations(start, rests, motions, rate_var, accel, &base)?;
     let lin = &solved.linearization;
     let turns: Vec<usize> = motions.iter().map(|m| m.from).collect();
@@ -502,7 +502,7 @@ fn fit_followed(
         }
     }
     let (track, _) = best.expect("three models");
-    if track.kind == BiasKind::Smoothed || track.bias == base.bias {
+    if track.bias == base.bias {
         return Ok((solved, track, models));
     }
     let again = GyroModel {
