@@ -201,16 +201,17 @@ fn a_walking_bias_is_followed_and_applied() {
             "9.81",
             "--out",
             "c.json",
-            "--json",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    let summary = common::stdout(&o);
     assert!(
-        common::stdout(&o).contains("out of sample"),
-        "{}",
-        common::stdout(&o)
+        summary.contains("out of sample") && summary.contains("followed"),
+        "{summary}"
     );
-    let fit = &json(&o)["gyroscope"]["fit"];
+    let text_of = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+    let cal: serde_json::Value = serde_json::from_str(&text_of("c.json")).unwrap();
+    let fit = &cal["gyroscope"]["fit"];
     let model = &fit["bias_model"];
     assert_ne!(model["kind"], "constant", "{model}");
     let loto = fit["rms_direction_error_deg"]["leave_one_turn_out"]

@@ -174,7 +174,7 @@ const MAX_STEPS: usize = 40;
 
 /// Stops when no parameter moved by more than this (K relative, E in rad) in the last step:
 /// the convergence is quadratic, so what is left is of the order of its square.
-const STEP_TOL: f64 = 1e-7;
+const STEP_TOL: f64 = 1e-5;
 
 /// Minimises the weighted residuals over K and E from `start` (bias kept), whose unweighted
 /// linearization is `first`, returning the model and the linearization at it, and the passes

@@ -456,6 +456,9 @@ pub fn calibrate_gyro(
     })
 }
 
+/// A fit, the bias track it used and each bias model's leave-one-turn-out RMS (deg).
+type Followed = (fit::RotationFit, BiasTrack, Vec<(BiasKind, f64)>);
+
 /// The fit with the bias followed by `opts.bias_model`, or, when it is None, by the model of
 /// the smallest leave-one-turn-out error: the constant bias is fitted, the other models are
 /// judged from its linearization, and the one chosen, if another, is fitted in full. Returns the fit, the
@@ -467,7 +470,7 @@ fn fit_followed(
     rate_var: f64,
     accel: Option<&AccelUncertainty>,
     opts: &GyroOptions,
-) -> Result<(fit::RotationFit, BiasTrack, Vec<(BiasKind, f64)>)> {
+) -> Result<Followed> {
     let walk = bias::estimate_walk(rests);
     if let Some(kind) = opts.bias_model {
         let track = bias::track(rests, kind, &walk);

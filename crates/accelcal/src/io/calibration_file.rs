@@ -368,12 +368,15 @@ pub fn parse_gyroscope(file: &str, v: &Value) -> Result<Option<GyroCalibration>>
     }))
 }
 
+/// Reads the 3-vector at a field, naming the field on error.
+type Vec3Reader<'a> = dyn Fn(Option<&Value>, &str) -> Result<Vector3<f64>> + 'a;
+
 /// The followed bias of `gyroscope.fit.bias_model`: its kind and the rests' times (increasing)
 /// and biases; the variances are not recorded.
 fn parse_bias_model(
     b: &Value,
     bad: &dyn Fn(String) -> Error,
-    vec3: &dyn Fn(Option<&Value>, &str) -> Result<Vector3<f64>>,
+    vec3: &Vec3Reader,
 ) -> Result<crate::gyro::BiasTrack> {
     let name = "fit.bias_model";
     let kind = b["kind"]
