@@ -32,6 +32,10 @@ pub struct Args {
     /// Replace OUT if it exists.
     #[arg(long)]
     force: bool,
+    /// Remove the gyroscope's bias as the calibration followed it through its log (between
+    /// the rests, in time), not its mean: for the log the calibration was made from.
+    #[arg(long = "followed-bias")]
+    followed_bias: bool,
 }
 
 /// Runs `accelcal apply`.
@@ -60,7 +64,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let [ax, ay, az] = accel;
     let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
-    if let Some(w) = gyro_rates(&a.calibration, &log)? {
+    if let Some(w) = gyro_rates(&a.calibration, &log, a.followed_bias)? {
         for (axis, name) in ["wx", "wy", "wz"].into_iter().enumerate() {
             replaced.push((name, w.iter().map(|v| v[axis]).collect()));
         }
@@ -139,13 +143,22 @@ fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Res
 fn gyro_rates(
     calibration: &Path,
     log: &accelcal::io::log::Log,
+    followed: bool,
 ) -> anyhow::Result<Option<Vec<nalgebra::Vector3<f64>>>> {
     let (Some(g), Some(raw)) = (
         accelcal::io::calibration_file::read_gyroscope(calibration)?,
         &log.gyro,
     ) else {
+        if followed {
+            return crate::output::usage(
+                "--followed-bias needs a calibration with a gyroscope and a log with one",
+            );
+        }
         return Ok(None);
     };
+    if followed {
+        return Ok(Some(g.calibrate_followed(raw, log.times()?)?));
+    }
     g.model
         .calibrate(raw)
         .map(Some)

@@ -268,6 +268,10 @@ fn print_gyro_summary(out: &Option<GyroOutcome>) {
     if let Some(d) = &c.fit.drift {
         println!("  bias drift first → last rest: {}", d.describe());
     }
+    c.fit
+        .bias_lines(&m.scale)
+        .iter()
+        .for_each(|l| println!("{l}"));
 }
 
 /// `--verbose`: one line per static interval and one per k tried, on stderr.

@@ -33,6 +33,17 @@ fn before_after(mid: &[f64], named: [(&str, &[f64]); 2]) -> Vec<Series> {
     named.into_iter().map(series).collect()
 }
 
+/// `series` and, when the fit has it, each pair's error predicted by the fit without it.
+fn with_loto(mut series: Vec<Series>, o: &GyroOutcome, mid: &[f64]) -> Vec<Series> {
+    let loto: Option<Vec<f64>> = o.pairs.iter().map(|p| p.loto_deg).collect();
+    if let Some(v) = loto {
+        let name = "calibrated without the pair (out of sample)";
+        let points = mid.iter().copied().zip(v).collect();
+        series.push(Series::new(name, points, Mark::LinePoints));
+    }
+    series
+}
+
 /// Writes the per-pair direction error before and after calibration beside `plot`
 /// (`NAME.svg` → `NAME-gyro.svg`).
 pub fn gyro(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Result<()> {
@@ -48,7 +59,11 @@ pub fn gyro(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
         title: format!("gyroscope: direction error per pair of rests ({method} fit)"),
         x_label: "middle of the turn (s)".into(),
         y_label: "direction error (deg)".into(),
-        series: before_after(&mid, [(raw, &before), ("calibrated", &after)]),
+        series: with_loto(
+            before_after(&mid, [(raw, &before), ("calibrated", &after)]),
+            o,
+            &mid,
+        ),
         log_y: true,
         markers: Vec::new(),
     })?;

@@ -250,7 +250,7 @@ pub(crate) mod testing {
                 method: "rotations".into(),
                 pairs: 20,
                 rms_direction_error_deg: [1.0, 0.01],
-                drift: None,
+                ..GyroFitSummary::default()
             },
         }
     }
