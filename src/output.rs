@@ -8,12 +8,13 @@
 //!
 //! [`install_handlers`] makes the process end cleanly whatever happens around it: SIGINT,
 //! SIGTERM and SIGHUP remove the temporary files and what the command had written before
-//! exiting; a closed standard output
+//! exiting (a command that must say what it kept, like `record`, takes them over with
+//! [`on_signal`]); a closed standard output
 //! (`accelcal … | head`) ends the command quietly, as for any Unix tool; any other failure to
 //! print (a full disk behind `>`) is an error exit that removes the outputs written so far.
 
 use accelcal::Error;
-use accelcal::io::write::{Staged, Target, remove_temporaries_then};
+use accelcal::io::write::{STDIN, Staged, Target, create_live, remove_temporaries_then};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -23,7 +24,9 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         Some(err) if !err.is_bad_input() => 1,
         Some(_) => 2,
         None if e.downcast_ref::<UsageError>().is_some() => 2,
-        None => 1,
+        None => e
+            .downcast_ref::<Interrupted>()
+            .map_or(1, |i| (128 + i.signal).clamp(0, 255) as u8),
     }
 }
 
@@ -31,6 +34,16 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// A command stopped by a signal after saying what it kept: exit code 128 + the signal.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Interrupted {
+    /// The signal's number.
+    pub signal: i32,
+    /// What was kept and what to do next.
+    pub message: String,
+}
 
 /// Fails with a usage error.
 pub fn usage<T>(message: impl Into<String>) -> anyhow::Result<T> {
@@ -84,6 +97,31 @@ impl Outputs {
             inputs: inputs.iter().map(|p| p.to_path_buf()).collect(),
             targets: Vec::new(),
         }
+    }
+
+    /// Counts standard input among the inputs when it is a regular file (`cmd - < FILE`), so
+    /// that no output can be that file.
+    pub fn reading_stdin(&mut self) {
+        if std::fs::metadata(STDIN).is_ok_and(|m| m.is_file()) {
+            self.inputs.push(PathBuf::from(STDIN));
+        }
+    }
+
+    /// Drops the output `path` (added, but the command has nothing to write there), so that
+    /// [`Outputs::commit`] takes one content fewer.
+    pub fn forget(&mut self, path: &Path) {
+        self.targets.retain(|t| t.path() != path);
+    }
+
+    /// Opens the output `path` (added already) to be written as the command runs, as
+    /// [`accelcal::io::write::create_live`] says; true when the file is new.
+    pub fn open_live(&self, path: &Path) -> anyhow::Result<(std::fs::File, bool)> {
+        let target = self
+            .targets
+            .iter()
+            .find(|t| t.path() == path)
+            .ok_or_else(|| anyhow::anyhow!("internal error: {} was not checked", path.display()))?;
+        Ok(create_live(target)?)
     }
 
     /// Checks one more output (`-` for standard output); its content is the next one given
@@ -182,6 +220,18 @@ pub fn write_file(path: &Path, text: &str, force: bool) -> anyhow::Result<()> {
     outputs.commit(&[text])
 }
 
+/// What a command does on a signal instead of the default, returning true when it has taken
+/// care of it (see [`on_signal`]).
+type SignalHook = Box<dyn FnMut(i32) -> bool + Send>;
+
+static ON_SIGNAL: Mutex<Option<SignalHook>> = Mutex::new(None);
+
+/// Hands SIGINT, SIGTERM and SIGHUP to `hook` (a command that must say what it kept, like
+/// `record`); when it returns false the default applies: remove the outputs, exit 128 + N.
+pub fn on_signal(hook: impl FnMut(i32) -> bool + Send + 'static) {
+    *ON_SIGNAL.lock().unwrap_or_else(|p| p.into_inner()) = Some(Box::new(hook));
+}
+
 /// std's message when `println!` cannot write to standard output.
 const PRINT_FAILED: &str = "failed printing to stdout: ";
 
@@ -197,7 +247,15 @@ pub fn install_handlers() {
     match signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
         Ok(mut signals) => {
             std::thread::spawn(move || {
-                if let Some(signal) = signals.forever().next() {
+                for signal in signals.forever() {
+                    let handled = ON_SIGNAL
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .as_mut()
+                        .is_some_and(|hook| hook(signal));
+                    if handled {
+                        continue;
+                    }
                     remove_temporaries_then(|_| {
                         abandon();
                         eprintln!("accelcal: interrupted: no output written");

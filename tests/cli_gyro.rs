@@ -5,7 +5,6 @@
 
 mod common;
 use common::{accelcal, json, stderr};
-use std::fmt::Write;
 
 use common::IMU0 as LOG;
 
@@ -96,16 +95,8 @@ fn no_gyro_and_a_second_gyroscope_file() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 
     // imu_tk's layout: the same log split into t ax ay az and t wx wy wz.
-    let text = std::fs::read_to_string(LOG).unwrap();
-    let (mut acc, mut gyr) = (String::new(), String::new());
-    for (j, line) in text.lines().enumerate() {
-        let v: Vec<&str> = line.split_whitespace().collect();
-        let t = j as f64 / 100.0;
-        let _ = writeln!(acc, "{t:.2} {} {} {}", v[0], v[1], v[2]);
-        let _ = writeln!(gyr, "{t:.2} {} {} {}", v[3], v[4], v[5]);
-    }
-    std::fs::write(dir.path().join("acc.txt"), &acc).unwrap();
-    std::fs::write(dir.path().join("gyr.txt"), &gyr).unwrap();
+    common::split_imu0(dir.path());
+    let gyr = std::fs::read_to_string(dir.path().join("gyr.txt")).unwrap();
     let args = [
         "calibrate",
         "acc.txt",

@@ -59,10 +59,15 @@ struct Session {
 /// directions held 4.5–6.5 s each, with a 1.8 s hold broken by a fidget at the third pose
 /// and a return to +z (already covered) after the sixth; garbage lines among the readings.
 fn session(raw_lines: bool) -> Session {
+    session_with(raw_lines, 8.0)
+}
+
+/// As [`session`], the initial rest lasting `first_s`.
+fn session_with(raw_lines: bool, first_s: f64) -> Session {
     let dirs = accelcal::live::guide::directions();
     let mut rng = accelcal::simulate::noise_rng(1515, 0);
     // (direction index, seconds held): +z is index 2 in the guide's order.
-    let mut plan: Vec<(usize, f64)> = vec![(2, 8.0)];
+    let mut plan: Vec<(usize, f64)> = vec![(2, first_s)];
     let order: Vec<usize> = (0..26).filter(|&k| k != 2 && k != 24 && k != 25).collect();
     for (n, &k) in order.iter().enumerate() {
         if n == 2 {
@@ -385,8 +390,8 @@ fn raw_lines_on_stdin_that_end_mid_pose() {
     );
 }
 
-/// Ctrl-C while the sensor is streaming: the log keeps every line and the message says how
-/// to calibrate it later (exit 1).
+/// Ctrl-C while the sensor is streaming, before enough poses: the log keeps every line and
+/// the message says how to calibrate it later (exit 128 + 2, as for any interrupted command).
 #[test]
 fn ctrl_c_keeps_the_log_and_says_how_to_calibrate_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -411,8 +416,8 @@ fn ctrl_c_keeps_the_log_and_says_how_to_calibrate_it() {
     let o = wait(child, Duration::from_secs(20));
     drop(stdin);
     let err = common::stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("interrupted after"), "{err}");
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted by Ctrl-C (SIGINT)"), "{err}");
     assert!(
         err.contains("accelcal calibrate s.log --init-static 5"),
         "{err}"
@@ -444,4 +449,456 @@ fn a_stream_without_times_needs_rate() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--rate HZ"), "{err}");
     assert!(!d.join("s.log").exists());
+}
+
+/// Pipes `input` into `accelcal record - ARGS` in `d`; what it did (60 s at most).
+fn play(d: &Path, input: Vec<u8>, args: &[&str]) -> std::process::Output {
+    let mut c = record(d, &[&["-"], args].concat());
+    c.stdin(Stdio::piped());
+    let mut child = spawn(c);
+    let mut stdin = child.stdin.take().unwrap();
+    // A command that refuses before reading closes the pipe: the writer just stops.
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&input);
+    });
+    let o = wait(child, Duration::from_secs(60));
+    let _ = writer.join();
+    o
+}
+
+/// `lines` as a stream, one line break after each.
+fn stream(lines: &[String]) -> Vec<u8> {
+    (lines.join("\n") + "\n").into_bytes()
+}
+
+fn is_char_device(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+}
+
+/// Issue 22 (r01, r03): a device as --log is written in place and never read back or
+/// removed, after an early error (no time column) as after a full device.
+#[test]
+fn a_device_as_the_log_is_written_in_place_never_read_back_or_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    if !common::device(&d.join("null"), 3) || !common::device(&d.join("full"), 7) {
+        return;
+    }
+    let notime = "0.01 -0.02 1.0\n".repeat(50).into_bytes();
+    let o = play(
+        d,
+        notime,
+        &["--log", "null", "--out", "cal.json", "--force"],
+    );
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--rate HZ"), "{err}");
+    assert!(is_char_device(&d.join("null")), "the device is still there");
+    let start = Instant::now();
+    let o = play(
+        d,
+        stream(&session(false).lines),
+        &["--log", "full", "--out", "cal.json", "--force"],
+    );
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot append to the log"), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(20));
+    assert!(is_char_device(&d.join("full")));
+    assert!(!d.join("cal.json").exists());
+}
+
+/// Issue 22 (r02): replaying a log into record with the same file as --log is refused, even
+/// with --force, and the file keeps every byte.
+#[test]
+fn the_file_on_standard_input_is_never_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bytes = stream(&session(false).lines);
+    std::fs::write(d.join("imu.log"), &bytes).unwrap();
+    let mut c = record(
+        d,
+        &["-", "--log", "imu.log", "--out", "cal.json", "--force"],
+    );
+    c.stdin(std::fs::File::open(d.join("imu.log")).unwrap());
+    let o = wait(spawn(c), Duration::from_secs(20));
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("is also the input standard input"), "{err}");
+    assert_eq!(std::fs::read(d.join("imu.log")).unwrap(), bytes);
+}
+
+/// Issue 22 (r07): every option and output is checked before the first reading, and a port
+/// that cannot be opened leaves no log to block the retry.
+#[test]
+fn options_and_outputs_are_checked_before_the_first_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let lines = session(false).lines;
+    std::fs::write(d.join("e-gyro.svg"), "old").unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--g", "9.6", "--out", "a.json"],
+            "--g must be the local gravity",
+        ),
+        (
+            &["--model", "linear12", "--out", "b.json"],
+            "linear12 needs known orientations",
+        ),
+        (
+            &["--out", "nodir/c.json"],
+            "cannot write into the folder nodir",
+        ),
+        (&["--out", "d.json", "--plot", "nodir/d.svg"], "nodir"),
+        (&["--out", "x.log"], "are the same file"),
+        (&["--out", "e.json"], "e-gyro.svg: already exists"),
+    ];
+    for (args, words) in cases {
+        let o = play(d, stream(&lines), &[&["--log", "x.log"], args].concat());
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(words), "{args:?}: {err}");
+        assert!(!common::stdout(&o).contains("pose"), "{args:?}");
+        assert!(!d.join("x.log").exists(), "{args:?}");
+    }
+    let gone = d.join("ttyNOPE").display().to_string();
+    for _ in 0..2 {
+        let o = common::accelcal(
+            d,
+            &[
+                "record", "--port", &gone, "--log", "p.log", "--out", "p.json",
+            ],
+        );
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("cannot open the serial port"), "{err}");
+        assert!(!d.join("p.log").exists());
+    }
+}
+
+/// The session's lines without their time column (the first cell).
+fn without_time(lines: &[String]) -> Vec<String> {
+    lines
+        .iter()
+        .skip(1)
+        .map(|l| {
+            l.split_once(',')
+                .map_or(l.clone(), |(_, rest)| rest.to_string())
+        })
+        .collect()
+}
+
+/// Runs a stream through a whole session: it must end in a calibration of 24 poses.
+fn calibrates(d: &Path, input: Vec<u8>, args: &[&str]) -> String {
+    for f in ["x.log", "x.json", "x.svg", "x-gyro.svg"] {
+        let _ = std::fs::remove_file(d.join(f));
+    }
+    let o = play(
+        d,
+        input,
+        &[&["--log", "x.log", "--out", "x.json"], args].concat(),
+    );
+    let screen = common::stdout(&o);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}\n{screen}",
+        common::stderr(&o)
+    );
+    assert!(screen.contains("✓ pose 24/24"), "{screen}");
+    assert!(screen.contains("calibration written to x.json"), "{screen}");
+    screen
+}
+
+/// Issue 22 (r08 a–d): a boot banner before the readings, a header with the file reader's
+/// aliases in another order, one timestamp with a lost decimal point and a device restart
+/// each used to block the session; each now ends in a calibration.
+#[test]
+fn streams_that_used_to_block_the_session_now_calibrate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let lines = session(false).lines;
+    let mut banner: Vec<String> = [
+        "Adafruit MPU6050 test!",
+        "MPU6050 Found!",
+        "Gyro range set to: +- 500 deg/s",
+    ]
+    .map(String::from)
+    .to_vec();
+    banner.extend(
+        without_time(&lines)
+            .into_iter()
+            .map(|l| l.replace(',', " ")),
+    );
+    calibrates(d, stream(&banner), &["--rate", "100"]);
+    let banner_readings = readings_in(&d.join("x.log"));
+    // gyroX,…,accX: the gyroscope first, as `calibrate` reads such a file.
+    let mut alias = vec!["gyroX,gyroY,gyroZ,accX,accY,accZ".to_string()];
+    alias.extend(without_time(&lines).iter().map(|l| {
+        let c: Vec<&str> = l.split(',').collect();
+        if c.len() == 6 {
+            [&c[3..], &c[..3]].concat().join(",")
+        } else {
+            l.clone()
+        }
+    }));
+    calibrates(d, stream(&alias), &["--rate", "100"]);
+    // The same readings in the log, the accelerometer first.
+    assert_eq!(readings_in(&d.join("x.log")), banner_readings);
+    let log = std::fs::read_to_string(d.join("x.log")).unwrap();
+    let first = log.lines().find(|l| !l.starts_with('#')).unwrap();
+    let sent: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!(first.split(' ').skip(1).collect::<Vec<_>>(), sent[1..]);
+    let s = session(false);
+    let mut glitch = lines.clone();
+    let at = s.sample_line[1500];
+    glitch[at] = glitch[at].replacen('.', "", 1);
+    let screen = calibrates(d, stream(&glitch), &[]);
+    assert!(screen.contains("breaks the sequence"), "{screen}");
+    // The restart: from 60 s on, the device's clock starts again at 0.
+    let reset: Vec<String> = lines
+        .iter()
+        .map(|l| match l.split_once(',') {
+            Some((t, rest)) if t.parse::<f64>().is_ok_and(|t| t >= 60.0) => {
+                format!("{:.2},{rest}", t.parse::<f64>().unwrap() - 60.0)
+            }
+            _ => l.clone(),
+        })
+        .collect();
+    let screen = calibrates(d, stream(&reset), &[]);
+    assert!(screen.contains("a restart"), "{screen}");
+    let log = std::fs::read_to_string(d.join("x.log")).unwrap();
+    let t: Vec<f64> = log
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(' ').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "the log's times increase"
+    );
+}
+
+/// Issue 22 (r08 e, f): a time column in milliseconds and a stuck sensor are diagnosed
+/// instead of restarting the initial rest for ever; a header that names no accelerometer is
+/// refused with a pointer to --columns instead of a guessed order.
+#[test]
+fn milliseconds_a_stuck_sensor_and_an_unknown_header_are_diagnosed() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ms: Vec<String> = session(false)
+        .lines
+        .iter()
+        .map(|l| match l.split_once(',') {
+            Some((t, rest)) if t.parse::<f64>().is_ok() => {
+                format!("{:.0},{rest}", t.parse::<f64>().unwrap() * 1000.0)
+            }
+            _ => l.clone(),
+        })
+        .collect();
+    let o = play(d, stream(&ms), &["--log", "ms.log", "--out", "ms.json"]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("milliseconds") && err.contains("--rate 100"),
+        "{err}"
+    );
+    let stuck: Vec<String> = (0..3000)
+        .map(|i| format!("{:.2} 12 -7 4100", i as f64 / 100.0))
+        .collect();
+    let o = play(d, stream(&stuck), &["--log", "st.log", "--out", "st.json"]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("the same reading (12, -7, 4100)"), "{err}");
+    let mut unknown = vec!["u,v,w,x,y,z".to_string()];
+    unknown.extend(without_time(&session(false).lines));
+    let o = play(
+        d,
+        stream(&unknown),
+        &["--rate", "100", "--log", "u.log", "--out", "u.json"],
+    );
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("not guessed") && err.contains("--columns"),
+        "{err}"
+    );
+    assert!(
+        !d.join("u.log").exists(),
+        "a log without readings is not left behind"
+    );
+}
+
+/// Issue 22 (r09): a line without end is cut at a few kB (the log stays small and the line
+/// is counted as skipped), and CR-only line ends are line ends.
+#[test]
+fn long_lines_are_cut_and_a_carriage_return_ends_a_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = play(
+        d,
+        vec![b'1'; 20_000_000],
+        &["--rate", "100", "--log", "a.log", "--out", "a.json"],
+    );
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let log = std::fs::read_to_string(d.join("a.log")).unwrap();
+    assert!(log.len() < 10_000, "{} bytes", log.len());
+    assert_eq!(
+        log.lines().filter(|l| l.starts_with("# skipped:")).count(),
+        1
+    );
+    assert!(common::stdout(&o).contains("20000000 bytes long"));
+    let cr = (session(false).lines.join("\r") + "\r").into_bytes();
+    calibrates(d, cr, &[]);
+}
+
+/// Issue 22 (r16): SIGTERM and SIGHUP keep the log, say how to calibrate it and exit with
+/// 128 + the signal; SIGINT during the final calibration ends the calibration, which leaves
+/// no output behind.
+#[test]
+fn signals_keep_the_log_and_end_the_calibration() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut lines = session(false).lines;
+    lines.truncate(1500);
+    for (signal, code) in [("TERM", 143), ("HUP", 129)] {
+        let log = format!("{signal}.log");
+        let mut c = record(d, &["-", "--log", &log, "--out", "cal.json"]);
+        c.stdin(Stdio::piped());
+        let mut child = spawn(c);
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(&stream(&lines)).unwrap();
+        wait_for_readings(&d.join(&log), 1498);
+        let ok = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        let o = wait(child, Duration::from_secs(20));
+        drop(stdin);
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(code), "{err}");
+        assert!(
+            err.contains(&format!("interrupted by SIG{signal}")),
+            "{err}"
+        );
+        assert!(err.contains(&format!("accelcal calibrate {log}")), "{err}");
+        assert!(!err.contains("no output written"), "{err}");
+        assert_eq!(readings_in(&d.join(&log)), 1498);
+    }
+    // A half-hour initial rest makes a log whose calibration takes long enough to interrupt.
+    let lines = session_with(false, 1800.0).lines;
+    let mut c = record(
+        d,
+        &["-", "--json-events", "--log", "c.log", "--out", "c.json"],
+    );
+    c.stdin(Stdio::piped());
+    let mut child = spawn(c);
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&stream(&lines));
+        stdin
+    });
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    while std::io::BufRead::read_line(&mut out, &mut line).unwrap() > 0 {
+        if line.contains("\"done\"") {
+            break;
+        }
+        line.clear();
+    }
+    assert!(line.contains("\"done\""), "the session got to its end");
+    // SAFETY: signalling the child this test spawned and has not waited for yet.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
+        0
+    );
+    let o = wait(child, Duration::from_secs(60));
+    drop(writer.join());
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("during the calibration"), "{err}");
+    std::thread::sleep(Duration::from_secs(1));
+    let mut left: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('c') || n.contains("accelcal-tmp"))
+        .collect();
+    left.sort();
+    assert_eq!(left, ["c.log"], "only the log is left");
+}
+
+/// Issue 21 item 7: a piped session that ends with enough distinct poses for --model auto is
+/// calibrated, and the message says which directions would improve it.
+#[test]
+fn a_session_that_ends_with_enough_poses_is_calibrated() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = session(false);
+    let mut lines = s.lines;
+    lines.truncate(s.sample_line[s.interval_start[17]]);
+    let o = play(d, stream(&lines), &["--log", "s.log", "--out", "cal.json"]);
+    let screen = common::stdout(&o);
+    assert!(o.status.success(), "{}\n{screen}", common::stderr(&o));
+    let poses = screen.matches("✓ pose").count();
+    assert!((9..24).contains(&poses), "{poses} poses\n{screen}");
+    assert!(screen.contains("enough for --model auto"), "{screen}");
+    assert!(screen.contains("would improve it"), "{screen}");
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("cal.json")).unwrap()).unwrap();
+    let kx = cal["coefficients"]["Kx"].as_f64().unwrap();
+    let sigma = cal["std"]["Kx"].as_f64().unwrap();
+    assert!(
+        (kx - truth().0[0]).abs() <= 3.0 * sigma,
+        "Kx {kx} ± {sigma}"
+    );
+}
+
+/// Issue 22 (r20): control characters from the device are shown escaped, a stream cut in the
+/// middle of a line does not log that line as a reading, and a closed standard output does
+/// not end the session.
+#[test]
+fn device_text_is_escaped_a_cut_line_is_skipped_and_a_closed_stdout_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = session(false);
+    let mut esc = s.lines.clone();
+    esc.insert(300, "0.5,\u{1b}]0;pwned\u{7}\u{1b}[2J,2,3,4,5,6".into());
+    esc.truncate(400);
+    let o = play(d, stream(&esc), &["--log", "a.log", "--out", "a.json"]);
+    let screen = common::stdout(&o);
+    assert!(
+        !screen.contains('\u{1b}') && !screen.contains('\u{7}'),
+        "{screen:?}"
+    );
+    assert!(screen.contains("\\u{1b}]0;pwned\\u{7}"), "{screen}");
+    let mut cut = s.lines.clone();
+    cut.truncate(3000);
+    let mut input = stream(&cut);
+    input.extend_from_slice(b"30.00,150.596931,48.673200,42");
+    let o = play(d, input, &["--log", "b.log", "--out", "b.json"]);
+    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
+    let log = std::fs::read_to_string(d.join("b.log")).unwrap();
+    assert_eq!(
+        log.lines().last().unwrap(),
+        "# skipped: 30.00,150.596931,48.673200,42"
+    );
+    // Standard output closed from the start: the session records and calibrates all the same.
+    let mut c = record(d, &["-", "--log", "c.log", "--out", "c.json"]);
+    c.stdin(Stdio::piped());
+    let mut child = spawn(c);
+    drop(child.stdout.take());
+    let mut stdin = child.stdin.take().unwrap();
+    let all = stream(&s.lines);
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&all);
+    });
+    let o = wait(child, Duration::from_secs(60));
+    let _ = writer.join();
+    let err = common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("standard output failed"), "{err}");
+    assert!(readings_in(&d.join("c.log")) > s.sample_line.len() * 9 / 10);
+    assert!(d.join("c.json").exists());
 }

@@ -1,7 +1,7 @@
 //! `accelcal apply`: calibrated specific force (m/s²) from raw readings.
 
-use crate::output::Outputs;
-use accelcal::io::log::{LogFormat, log_from_table};
+use crate::output::{Outputs, warn};
+use accelcal::io::log::{LogFormat, find_roles, log_from_table};
 use accelcal::io::{Format, Table, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
@@ -23,10 +23,10 @@ pub struct Args {
     /// Sampling rate in Hz of a log without a time column (then t is written from it).
     #[arg(long)]
     rate: Option<f64>,
-    /// The CSV file to write: INPUT's columns with ax, ay, az calibrated (m/s²), wx, wy, wz
-    /// calibrated (rad/s) when the calibration has a gyroscope, and every other column (t,
-    /// labels) passed through unchanged; t first when made from --rate (`-`: standard
-    /// output).
+    /// The CSV file to write: INPUT's columns under their own names, the accelerometer's
+    /// calibrated (m/s²), the gyroscope's calibrated (rad/s) when the calibration has a
+    /// gyroscope (else passed through raw, with a warning), every other column (labels)
+    /// passed through; the time first, from INPUT or made from --rate (`-`: standard output).
     #[arg(long)]
     out: PathBuf,
     /// Replace OUT if it exists.
@@ -58,20 +58,35 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             accel[axis].push(a_ms2[axis]);
         }
     }
-    let [ax, ay, az] = accel;
-    let mut replaced = vec![("ax", ax), ("ay", ay), ("az", az)];
-    if let Some(w) = super::gyro_fit::apply(&a.calibration, &log)? {
-        for (axis, name) in ["wx", "wy", "wz"].into_iter().enumerate() {
-            replaced.push((name, w.iter().map(|v| v[axis]).collect()));
+    // The calibrated values go in place, under the input's own names (acc_x stays acc_x).
+    let roles = find_roles(&table.file, &table.columns)?;
+    let name = |c: usize| table.columns[c].clone();
+    let mut replaced: Vec<(String, Vec<f64>)> =
+        roles.accel.iter().map(|&c| name(c)).zip(accel).collect();
+    match (super::gyro_fit::apply(&a.calibration, &log)?, roles.gyro) {
+        (Some(w), Some(cols)) => {
+            for (axis, &c) in cols.iter().enumerate() {
+                replaced.push((name(c), w.iter().map(|v| v[axis]).collect()));
+            }
         }
+        (None, Some(cols)) => warn(&format!(
+            "{} has no gyroscope calibration: the columns {} pass through raw (the sensor's \
+             unit, not rad/s)",
+            a.calibration.display(),
+            cols.map(name).join(", ")
+        )),
+        _ => {}
     }
-    // A time column made from --rate goes first; a time column of the input passes through.
-    if !table.has("t")
-        && let Some(t) = &log.t
-    {
-        replaced.push(("t", t.clone()));
-    }
-    let out = calibrated_table(&table, &replaced)?;
+    // The time first: the input's own column, or one made from --rate.
+    let t_name = match (roles.t, &log.t) {
+        (Some(c), _) => Some(name(c)),
+        (None, Some(t)) => {
+            replaced.push(("t".into(), t.clone()));
+            Some("t".into())
+        }
+        (None, None) => None,
+    };
+    let out = calibrated_table(&table, &replaced, t_name.as_deref())?;
     outputs.commit(&[out])?;
     eprintln!(
         "accelcal: {} readings calibrated ({} model, g = {} m/s²) -> {}",
@@ -84,22 +99,40 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 /// The input table as CSV with the columns of `replaced` holding the given values and every
-/// other named column passed through with its values (unnamed, `-`, columns are left out).
-/// Numbers are written as the shortest decimal that reads back to the same f64; other cells
-/// (labels) as read. A replaced column the input
-/// lacks (t from --rate) comes first.
-fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Result<String> {
+/// other named column passed through with its values (unnamed, `-`, columns are left out);
+/// the column `first` (the time) comes first. Numbers are written as the shortest decimal
+/// that reads back to the same f64 (in exponent notation beyond 1e16 or below 1e-5); other
+/// cells (labels) as read. A replaced column the input lacks (t from --rate) is added.
+fn calibrated_table(
+    table: &Table,
+    replaced: &[(String, Vec<f64>)],
+    first: Option<&str>,
+) -> anyhow::Result<String> {
     enum Cells<'a> {
         Values(&'a [f64]),
         Text(Vec<&'a str>),
         Numbers(Vec<f64>),
     }
-    let mut columns: Vec<(&str, Cells)> = replaced
+    let mut names: Vec<&str> = replaced
         .iter()
-        .filter(|(name, _)| !table.has(name))
-        .map(|(name, v)| (*name, Cells::Values(v)))
+        .map(|(n, _)| n.as_str())
+        .filter(|n| !table.has(n))
         .collect();
-    for name in table.columns.iter().filter(|c| !c.is_empty()) {
+    names.extend(
+        table
+            .columns
+            .iter()
+            .filter(|c| !c.is_empty())
+            .map(String::as_str),
+    );
+    if let Some(t) = first
+        && let Some(k) = names.iter().position(|n| *n == t)
+    {
+        let t = names.remove(k);
+        names.insert(0, t);
+    }
+    let mut columns: Vec<(&str, Cells)> = Vec::new();
+    for name in names {
         let cells = match replaced.iter().find(|(r, _)| r == name) {
             Some((_, v)) => Cells::Values(v),
             // A CSV keeps its cells' text (labels included); headerless text is numbers only.
@@ -117,12 +150,12 @@ fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Res
         let cells: Vec<String> = columns
             .iter()
             .map(|(_, c)| match c {
-                Cells::Values(v) => v[row].to_string(),
-                Cells::Numbers(v) => v[row].to_string(),
+                Cells::Values(v) => number(v[row]),
+                Cells::Numbers(v) => number(v[row]),
                 // A number is rewritten in the shortest form that reads back to it.
-                Cells::Text(t) if t[row].parse::<f64>().is_ok_and(f64::is_finite) => t[row]
-                    .parse::<f64>()
-                    .map_or(String::new(), |v| v.to_string()),
+                Cells::Text(t) if t[row].parse::<f64>().is_ok_and(f64::is_finite) => {
+                    t[row].parse::<f64>().map_or(String::new(), number)
+                }
                 Cells::Text(t) if t[row].contains([',', '"']) => {
                     format!("\"{}\"", t[row].replace('"', "\"\""))
                 }
@@ -132,4 +165,14 @@ fn calibrated_table(table: &Table, replaced: &[(&str, Vec<f64>)]) -> anyhow::Res
         let _ = writeln!(out, "{}", cells.join(","));
     }
     Ok(out)
+}
+
+/// `x` in the shortest form that reads back to it, in exponent notation when plain digits
+/// would run long.
+fn number(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
 }

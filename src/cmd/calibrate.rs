@@ -284,7 +284,14 @@ fn check_arguments(a: &Args) -> anyhow::Result<Outputs> {
     if a.json && a.out.as_os_str() == "-" {
         return usage("--out - already prints the calibration on standard output: drop --json");
     }
-    let inputs: Vec<&std::path::Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    if let Err(e) = accelcal::validate::check_unit(&a.unit) {
+        return usage(format!("--unit {e}"));
+    }
+    if let Err(e) = accelcal::validate::check_unit(&a.gyro.gyro_unit) {
+        return usage(format!("--gyro-unit {e}"));
+    }
+    let mut inputs: Vec<&std::path::Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    inputs.extend(a.gyro.gyro_log.as_deref());
     let mut outputs = Outputs::new(a.force, &inputs);
     outputs.add(&a.out)?;
     if let Some(plot) = &a.log.plot {
@@ -436,8 +443,15 @@ fn section_positions(a: &Args, column: &str) -> anyhow::Result<accelcal::Positio
 }
 
 /// `accelcal calibrate LOG`: detection, the automatic threshold and the weighted LM fit.
-fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
+fn calibrate_log(a: &Args, mut outputs: Outputs) -> anyhow::Result<()> {
     use accelcal::detect::{DetectOptions, calibrate_log, calibrate_log_auto};
+    // The gyroscope's plot beside --plot is an output like the others, checked now.
+    let gyro_plot = (a.log.plot.as_ref())
+        .filter(|_| !a.gyro.no_gyro)
+        .map(|p| super::gyro_fit::plot_path(p));
+    if let Some(p) = &gyro_plot {
+        outputs.add(p)?;
+    }
     if !matches!(a.method, None | Some(Method::Lm)) {
         return usage(
             "a raw log is calibrated with --method lm: the turntable method needs known \
@@ -536,10 +550,16 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
             units.g_local,
         )?);
     }
+    if let Some(p) = &gyro_plot {
+        match super::gyro_fit::plot(&gyro)? {
+            Some(svg) => contents.push(svg),
+            None => outputs.forget(p),
+        }
+    }
     let to_stdout = outputs.uses_stdout();
     outputs.commit(&contents)?;
-    if let Some(plot) = &a.log.plot {
-        super::gyro_fit::plot(&gyro, plot, a.force)?;
+    if let Some(p) = gyro_plot.filter(|_| gyro.is_some()) {
+        eprintln!("accelcal: gyroscope plot written to {}", p.display());
     }
     if a.json {
         print!("{text}");

@@ -17,15 +17,15 @@ use std::path::{Path, PathBuf};
 pub struct GyroArgs {
     /// Calibrate the accelerometer only, even when the log has gyroscope columns.
     #[arg(long = "no-gyro", conflicts_with = "gyro_log")]
-    no_gyro: bool,
+    pub(crate) no_gyro: bool,
     /// Read the gyroscope from this second file with the same timestamps (imu_tk's layout:
     /// `t wx wy wz`, or the columns given by --columns).
     #[arg(long = "gyro-log")]
-    gyro_log: Option<PathBuf>,
+    pub(crate) gyro_log: Option<PathBuf>,
     /// The gyroscope's raw unit: rad/s and deg/s give the start scale; any other name (count,
     /// LSB, …) is recorded and the scale is searched for.
     #[arg(long = "gyro-unit", default_value = "rad/s")]
-    gyro_unit: String,
+    pub(crate) gyro_unit: String,
 }
 
 /// Adds the gyroscope of `--gyro-log` to `log` (its first three value columns, by the same
@@ -173,9 +173,10 @@ pub fn plot_path(plot: &Path) -> PathBuf {
     plot.with_file_name(format!("{stem}-gyro.svg"))
 }
 
-/// Writes the per-pair direction error before and after calibration beside `plot`.
-pub fn plot(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Result<()> {
-    let Some(o) = out else { return Ok(()) };
+/// The plot of the per-pair direction error before and after calibration (SVG), written
+/// beside the intervals' plot at [`plot_path`]; None without a gyroscope.
+pub fn plot(out: &Option<GyroOutcome>) -> anyhow::Result<Option<String>> {
+    let Some(o) = out else { return Ok(None) };
     let mid: Vec<f64> = o.pairs.iter().map(|p| 0.5 * (p.t_from + p.t_to)).collect();
     let series = |name: &str, f: fn(&accelcal::gyro::PairError) -> f64| {
         Series::new(
@@ -198,10 +199,7 @@ pub fn plot(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
         log_y: true,
         markers: Vec::new(),
     })?;
-    let path = plot_path(plot);
-    write_file(&path, &svg, force)?;
-    eprintln!("accelcal: gyroscope plot written to {}", path.display());
-    Ok(())
+    Ok(Some(svg))
 }
 
 /// Calibrated rates (rad/s) of a log's gyroscope columns with the calibration file's

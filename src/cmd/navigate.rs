@@ -164,11 +164,17 @@ fn arw_from_noise_file(path: &std::path::Path) -> anyhow::Result<f64> {
         path: path.to_path_buf(),
         error,
     })?;
-    let density = accelcal::noise::report::kalibr_value(&file, &text, "gyroscope_noise_density")?;
+    let found = accelcal::io::noise_yaml::noise_value(&file, &text, "gyroscope_noise_density")?;
+    let density = found.value;
     let arw = density * DEG_SQRT_H_PER_RAD_SQRT_S;
     eprintln!(
-        "accelcal: gyro angle random walk from {file}: gyroscope_noise_density {density:e} \
-         rad/s/√Hz = {arw:.6} °/√h"
+        "accelcal: gyro angle random walk from {file}{}: gyroscope_noise_density {density:e} \
+         rad/s/√Hz (line {}) = {arw:.6} °/√h",
+        found.imu.map_or(String::new(), |imu| format!(
+            ", IMU '{}'",
+            accelcal::io::table::shown(&imu)
+        )),
+        found.line
     );
     Ok(arw)
 }

@@ -6,20 +6,24 @@
 //! log that `accelcal calibrate` reads. The guide ([`accelcal::live::Guide`]) runs on the
 //! samples' times (from the stream's `t` column or `--rate`), never on the wall clock. When
 //! enough poses are held, LOG is calibrated by `accelcal calibrate` itself (the same
-//! process image, so the same detection, fit, plot and file); when the stream ends, the
-//! device vanishes or the user presses Ctrl-C first, LOG is kept and the message says how to
-//! calibrate it later.
+//! process image, so the same detection, fit, plot and file). When the stream ends, the
+//! device vanishes or the user presses Ctrl-C first, LOG is kept; if the poses held suffice
+//! for the model, they are calibrated, else the message says how to calibrate LOG later.
+//!
+//! LOG, the calibration and the plots are checked as outputs before the first reading (see
+//! [`crate::output`]): standard input when it is a file is an input, so `record - --log F <
+//! F` is refused; a device or FIFO as LOG is written in place, never read back or removed.
 
 use super::calibrate::LogOptions;
-use crate::output::usage;
+use crate::output::{Interrupted, Outputs, on_signal, usage, warn};
 use accelcal::coefficients::Model;
+use accelcal::io::table::shown_number;
 use accelcal::live::guide::MAX_POSES;
-use accelcal::live::{Event, Guide, GuideOptions, Line, LineParser};
+use accelcal::live::{Clock, Event, Guide, GuideOptions, Line, LineParser, Sample, Timed};
 use accelcal::strategy::direct::G_LOCAL;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicI32, AtomicU32, Ordering};
 
 /// Options of `accelcal record`.
 #[derive(clap::Args)]
@@ -40,10 +44,12 @@ pub struct Args {
     /// The serial port's speed (baud).
     #[arg(long, default_value_t = 115_200)]
     baud: u32,
-    /// The raw log to append every line to (a new file unless --force).
+    /// The raw log to append every line to (a new file unless --force; a device or FIFO is
+    /// written in place, but cannot be read back to calibrate).
     #[arg(long)]
     log: PathBuf,
-    /// The calibration file to write when enough poses are in.
+    /// The calibration file to write when enough poses are in (or when the stream ends or
+    /// Ctrl-C is pressed with enough distinct poses for the model).
     #[arg(long)]
     out: PathBuf,
     /// Poses to hold, the initial rest included (12 to 26, in different directions).
@@ -94,43 +100,97 @@ impl Source {
     }
 }
 
-/// How the session ended before enough poses were in.
-struct Stopped {
-    why: String,
-}
-
 /// The text screens, or the JSON lines.
 struct Screen {
     json: bool,
     /// A countdown is being written on the current line.
     counting: bool,
+    /// Why standard output failed, once it has: the session goes on without it.
+    closed: Option<String>,
 }
 
 impl Screen {
+    /// Writes to standard output, unless it has failed before.
+    fn write(&mut self, text: &str) {
+        if self.closed.is_some() {
+            return;
+        }
+        // Straight to the descriptor, past std's buffer: what a closed pipe refused must not
+        // stay buffered to fail again at exit.
+        use std::os::fd::FromRawFd;
+        // SAFETY: descriptor 1 is open for the life of the process; ManuallyDrop never
+        // closes it.
+        let mut out = std::mem::ManuallyDrop::new(unsafe { std::fs::File::from_raw_fd(1) });
+        if let Err(e) = out.write_all(text.as_bytes()) {
+            self.fail(&e);
+        }
+    }
+
+    /// Standard output failed: said once on stderr.
+    fn fail(&mut self, e: &std::io::Error) {
+        if self.closed.is_none() {
+            // Not eprintln!, which panics when standard error is closed too.
+            let _ = writeln!(
+                std::io::stderr(),
+                "accelcal: standard output failed ({e}); the session goes on, every line still \
+                 goes to the log"
+            );
+            self.closed = Some(e.to_string());
+        }
+    }
+
     fn line(&mut self, text: &str) {
-        let mut out = std::io::stdout().lock();
+        let mut all = String::new();
         if self.counting {
-            let _ = writeln!(out);
+            all.push('\n');
             self.counting = false;
         }
-        let _ = writeln!(out, "{text}");
-        let _ = out.flush();
+        all += text;
+        all.push('\n');
+        self.write(&all);
     }
 
     fn json(&mut self, value: &serde_json::Value) {
-        let mut out = std::io::stdout().lock();
-        let _ = writeln!(out, "{value}");
-        let _ = out.flush();
+        self.write(&format!("{value}\n"));
+    }
+
+    /// A note on the stream (a restart, a gap).
+    fn note(&mut self, text: &str) {
+        if self.json {
+            self.json(&serde_json::json!({"event": "note", "message": text}));
+        } else {
+            self.line(&format!("! {text}"));
+        }
+    }
+
+    /// The opening screen.
+    fn start(&mut self, a: &Args, source: &Source, init_s: f64) {
+        if self.json {
+            self.json(&serde_json::json!({
+                "event": "started", "source": source.describe(),
+                "log": a.log.display().to_string(), "poses": a.poses, "init_s": init_s,
+                "hold_s": a.hold,
+            }));
+        } else {
+            self.line(&format!(
+                "accelcal record: reading {}; every line goes to {}.\nPut the sensor down in any \
+                 direction and keep it still for {init_s} s while it learns the noise.\nThen \
+                 hold it in {} directions (faces, edges, corners: [+z] means z axis up).",
+                source.describe(),
+                a.log.display(),
+                a.poses
+            ));
+        }
     }
 
     fn countdown(&mut self, start: &str, remaining: u32) {
-        let mut out = std::io::stdout().lock();
+        let mut text = String::new();
         if !self.counting {
-            let _ = write!(out, "{start}");
+            text += start;
             self.counting = true;
         }
-        let _ = write!(out, " {remaining}");
-        let _ = out.flush();
+        text += &format!(" {remaining}");
+        self.write(&text);
     }
 
     fn event(&mut self, e: &Event, missing_hint: Option<&str>) {
@@ -210,56 +270,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             return usage("give the stream: `-` for standard input, or --port DEV");
         }
     };
-    if !(MIN_POSES..=MAX_POSES).contains(&a.poses) {
-        return usage(format!(
-            "--poses must be {MIN_POSES} to {MAX_POSES} (one per direction of the 26 that the \
-             guide tells apart), not {}",
-            a.poses
-        ));
-    }
-    if !(a.hold > 0.0 && a.hold.is_finite()) {
-        return usage(format!(
-            "--hold must be a positive number of seconds, not {}",
-            a.hold
-        ));
-    }
-    if !(a.g_local > 0.0 && a.g_local.is_finite()) {
-        return usage(format!(
-            "--g must be a positive number of m/s², not {}",
-            a.g_local
-        ));
-    }
-    let init_s = a.stream.init_static.unwrap_or(INIT_S);
-    if !(init_s > 0.0 && init_s.is_finite()) {
-        return usage(format!(
-            "--init-static must be a positive number of seconds, not {init_s}"
-        ));
-    }
-    if let Some(rate) = a.stream.read.rate
-        && !(rate > 0.0 && rate.is_finite())
-    {
-        return usage(format!(
-            "--rate must be a positive number of Hz, not {rate}"
-        ));
-    }
-    if a.stream.sections.is_some() || a.stream.read.format.is_some() {
-        return usage(
-            "record reads a live stream line by line (CSV, whitespace or Raw: lines, found \
-             from the first line): --sections and --format are for files",
-        );
-    }
+    let init_s = check_options(&a)?;
     let plot = a
         .stream
         .plot
         .clone()
         .unwrap_or_else(|| a.out.with_extension("svg"));
-    for path in [&a.out, &plot] {
-        if path.exists() && !a.force {
-            return Err(accelcal::Error::Exists(path.clone()).into());
-        }
+    // Every file the session writes, checked before the first reading: the log (never the
+    // file on standard input), the calibration, its plot and the gyroscope's plot.
+    let mut outputs = Outputs::new(a.force, &[]);
+    if matches!(source, Source::Stdin) {
+        outputs.reading_stdin();
     }
-    let log = open_log(&a.log, a.force)?;
-    let input: Box<dyn Read> = match &source {
+    for path in [&a.log, &a.out, &plot, &super::gyro_fit::plot_path(&plot)] {
+        outputs.add(path)?;
+    }
+    // The port first: a port that cannot be opened leaves no log behind.
+    let input: Box<dyn Read + Send> = match &source {
         Source::Stdin => Box::new(std::io::stdin()),
         Source::Port(p) => Box::new(
             serialport::new(p, a.baud)
@@ -268,69 +295,70 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("{p}: cannot open the serial port: {e}"))?,
         ),
     };
+    let (log, log_is_new) = outputs.open_live(&a.log)?;
+    let log_is_file = log.metadata().is_ok_and(|m| m.is_file());
     let later = later_command(&a, init_s);
-    let poses = Arc::new(AtomicUsize::new(0));
-    {
-        let (poses, later, log_name) = (poses.clone(), later.clone(), a.log.display().to_string());
-        // Every line is already in the log when it is shown: on Ctrl-C only the advice is
-        // left to give.
-        let _ = ctrlc::set_handler(move || {
-            eprintln!(
-                "\naccelcal: interrupted after {} poses; everything the sensor sent is in \
-                 {log_name}. Calibrate it later with:\n  {later}",
-                poses.load(Ordering::Relaxed)
-            );
-            std::process::exit(1);
-        });
-    }
     let mut screen = Screen {
         json: a.json_events,
         counting: false,
+        closed: None,
     };
-    if screen.json {
-        screen.json(&serde_json::json!({
-            "event": "started", "source": source.describe(), "log": a.log.display().to_string(),
-            "poses": a.poses, "init_s": init_s, "hold_s": a.hold,
-        }));
-    } else {
-        screen.line(&format!(
-            "accelcal record: reading {}; every line goes to {}.\nPut the sensor down in any \
-             direction and keep it still for {init_s} s while it learns the noise.\nThen hold \
-             it in {} directions (faces, edges, corners: [+z] means z axis up).",
-            source.describe(),
-            a.log.display(),
-            a.poses
+    // A closed standard output must not end the session (SIGPIPE's default would, silently):
+    // the screen notices the failed write and says so on stderr.
+    // SAFETY: changing a signal's disposition; no handler runs Rust code.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+    }
+    screen.start(&a, &source, init_s);
+    if !log_is_file {
+        warn(&format!(
+            "{} is not a regular file: it is written, never read back, so the session cannot be \
+             calibrated at the end (give --log a file to calibrate it)",
+            a.log.display()
         ));
     }
-    let guide = Guide::new(GuideOptions {
-        init_s,
-        hold_s: a.hold,
-        poses: a.poses,
-        ..GuideOptions::default()
+    // A signal stops the reading (SIGINT: and calibrates what there is, if enough); during
+    // the calibration it ends the child, which removes what it had written.
+    on_signal(|signal| {
+        SIGNAL.store(signal, Ordering::SeqCst);
+        let child = CHILD.load(Ordering::SeqCst);
+        if child != 0 {
+            // SAFETY: signalling our own child by its id; it is reaped by the waiting thread.
+            unsafe {
+                libc::kill(child as libc::pid_t, libc::SIGTERM);
+            }
+        }
+        true
     });
     let session = Session {
         parser: LineParser::new(&a.stream.read.columns),
-        guide,
+        clock: Clock::default(),
+        guide: Guide::new(GuideOptions {
+            init_s,
+            hold_s: a.hold,
+            poses: a.poses,
+            ..GuideOptions::default()
+        }),
         log,
         rate: a.stream.read.rate,
         samples: 0,
         bad: 0,
         line_no: 0,
-        poses,
+        same: 0,
+        last_accel: None,
+        init_s,
     };
-    let (bad, outcome) = match session.run(BufReader::new(input), &mut screen) {
+    let (rx, _reader) = read_lines(input);
+    let (bad, poses, missing, ended) = match session.run(&rx, &mut screen) {
         Ok(r) => r,
         Err(e) => {
-            // A usage error at the first reading (no time for the stream): the log holds no
-            // data yet, and keeping it would only make the corrected command refuse it.
-            let text = std::fs::read_to_string(&a.log).unwrap_or_default();
-            if text
-                .lines()
-                .all(|l| l.starts_with("# accelcal") || l.starts_with("# header:"))
-            {
+            // A usage error before the first reading was logged: the log holds no data, and
+            // keeping a file this run created would only make the corrected command refuse
+            // it. A device, a FIFO or a replaced file is left as it is.
+            if e.1 == 0 && log_is_new {
                 let _ = std::fs::remove_file(&a.log);
             }
-            return Err(e);
+            return Err(e.0);
         }
     };
     if bad > 0 {
@@ -342,29 +370,197 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             screen.line(&format!("! {text}"));
         }
     }
-    if let Err(stopped) = outcome {
+    let signal_name = |s: i32| match s {
+        libc::SIGINT => "Ctrl-C (SIGINT)",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    };
+    let enough = poses >= enough_poses(a.model);
+    let stop = |screen: &mut Screen, why: String| -> anyhow::Result<()> {
         let message = format!(
-            "{}; everything the sensor sent is in {}. Calibrate it later (after recording more \
-             poses, or as it is) with:\n  {later}",
-            stopped.why,
+            "{why}; everything the sensor sent is in {}. Calibrate it later (after recording \
+             more poses, or as it is) with:\n  {later}",
             a.log.display()
         );
         if screen.json {
             screen.json(&serde_json::json!({"event": "stopped", "message": message}));
         }
-        anyhow::bail!(message);
+        Err(anyhow::anyhow!(message))
+    };
+    let by_signal = matches!(ended, Ended::Signal(..));
+    let why = match ended {
+        Ended::Done => None,
+        Ended::Signal(s, doing) if s == libc::SIGINT && enough => Some(format!(
+            "interrupted by {} {doing} with {poses} of the poses",
+            signal_name(s)
+        )),
+        Ended::Signal(s, doing) => {
+            let message = format!(
+                "interrupted by {} {doing} after {poses} of the poses; everything the sensor \
+                 sent is in {}. Calibrate it later with:\n  {later}",
+                signal_name(s),
+                a.log.display()
+            );
+            if screen.json {
+                screen.json(&serde_json::json!({"event": "stopped", "message": message}));
+            }
+            return Err(Interrupted { signal: s, message }.into());
+        }
+        Ended::Stream(why) if enough => Some(why),
+        Ended::Stream(why) | Ended::Diagnosed(why) => return stop(&mut screen, why),
+    };
+    if !log_is_file {
+        return stop(
+            &mut screen,
+            format!(
+                "{} is not a regular file, so it cannot be read back to calibrate",
+                a.log.display()
+            ),
+        );
     }
-    calibrate(&a, init_s, &plot, &mut screen)
+    if let Some(why) = why {
+        let what = match a.model {
+            Some(m) => format!("{m}"),
+            None => "--model auto".into(),
+        };
+        let text = format!(
+            "{why}: enough for {what}, so they are calibrated now; poses in the missing \
+             directions ({}) would improve it",
+            missing.join(", ")
+        );
+        if screen.json {
+            screen.json(&serde_json::json!({
+                "event": "calibrating_early", "message": text, "poses": poses,
+                "missing": missing,
+            }));
+        } else {
+            screen.line(&text);
+        }
+    }
+    if by_signal {
+        // The Ctrl-C that stopped the reading is spent: another one stops the calibration.
+        SIGNAL.store(0, Ordering::SeqCst);
+    }
+    calibrate(&a, init_s, &plot, &mut screen).map_err(|e| {
+        let signal = SIGNAL.load(Ordering::SeqCst);
+        if signal == 0 {
+            return e;
+        }
+        Interrupted {
+            signal,
+            message: format!(
+                "interrupted by {} during the calibration, which was stopped: no calibration \
+                 written; everything the sensor sent is in {}. Calibrate it with:\n  {later}",
+                signal_name(signal),
+                a.log.display()
+            ),
+        }
+        .into()
+    })
+}
+
+/// The signal that stopped the session (0: none yet).
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
+/// The calibration's process while it runs (0: none).
+static CHILD: AtomicU32 = AtomicU32::new(0);
+
+/// Fewest distinct poses that calibrate: p + 3 of the model asked for, or of scale-bias,
+/// the smallest model `--model auto` fits.
+fn enough_poses(model: Option<Model>) -> usize {
+    model.unwrap_or(Model::ScaleBias).dim() + 3
+}
+
+/// Checks every option before the first reading; returns the initial rest's length.
+fn check_options(a: &Args) -> anyhow::Result<f64> {
+    if !(MIN_POSES..=MAX_POSES).contains(&a.poses) {
+        return usage(format!(
+            "--poses must be {MIN_POSES} to {MAX_POSES} (one per direction of the 26 that the \
+             guide tells apart), not {}",
+            a.poses
+        ));
+    }
+    if !(a.hold > 0.0 && a.hold.is_finite()) {
+        return usage(format!(
+            "--hold must be a positive number of seconds, not {}",
+            shown_number(a.hold)
+        ));
+    }
+    if let Err(e) = accelcal::validate::check_g_local(a.g_local) {
+        return usage(format!("--g {e}"));
+    }
+    if let Err(e) = accelcal::validate::check_unit(&a.unit) {
+        return usage(format!("--unit {e}"));
+    }
+    if let Some(m) = a.model {
+        if m == Model::Linear12 {
+            return usage(
+                "--model linear12 needs known orientations (calibrate --method turntable); a \
+                 hand-turned session is calibrated with gauge9, gauge12, paper15 or scale-bias",
+            );
+        }
+        if enough_poses(Some(m)) > a.poses {
+            return usage(format!(
+                "--model {m} fits {} coefficients and needs {} poses: give --poses {} or more",
+                m.dim(),
+                enough_poses(Some(m)),
+                enough_poses(Some(m))
+            ));
+        }
+    }
+    let init_s = a.stream.init_static.unwrap_or(INIT_S);
+    if !(init_s > 0.0 && init_s.is_finite()) {
+        return usage(format!(
+            "--init-static must be a positive number of seconds, not {}",
+            shown_number(init_s)
+        ));
+    }
+    if let Some(rate) = a.stream.read.rate
+        && !(rate > 0.0 && rate.is_finite())
+    {
+        return usage(format!(
+            "--rate must be a positive number of Hz, not {}",
+            shown_number(rate)
+        ));
+    }
+    if a.stream.sections.is_some() || a.stream.read.format.is_some() {
+        return usage(
+            "record reads a live stream line by line (CSV, whitespace or Raw: lines, found \
+             from the first line): --sections and --format are for files",
+        );
+    }
+    let parser = LineParser::new(&a.stream.read.columns);
+    if let Err(e) = parser.check_columns() {
+        return usage(format!("--columns: {e}"));
+    }
+    if parser.named_time() && a.stream.read.rate.is_some() {
+        return usage("--columns names a time column and --rate was given: use one of them");
+    }
+    Ok(init_s)
+}
+
+/// A path as a shell word, for the command printed to run later.
+fn shell_word(path: &Path) -> String {
+    let text = path.display().to_string();
+    if !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "._/-+,:=@".contains(c))
+    {
+        text
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
+    }
 }
 
 /// The command that calibrates the log later.
 fn later_command(a: &Args, init_s: f64) -> String {
     let mut c = format!(
         "accelcal calibrate {} --init-static {init_s} --unit {} --g {} --out {}",
-        a.log.display(),
+        shell_word(&a.log),
         a.unit,
         a.g_local,
-        a.out.display()
+        shell_word(&a.out)
     );
     if let Some(m) = a.model {
         c.push_str(&format!(" --model {m}"));
@@ -372,38 +568,125 @@ fn later_command(a: &Args, init_s: f64) -> String {
     c
 }
 
-/// Creates the log (no clobbering unless `force`).
-fn open_log(path: &Path, force: bool) -> anyhow::Result<std::fs::File> {
-    let mut options = std::fs::OpenOptions::new();
-    options.write(true);
-    if force {
-        options.create(true).truncate(true);
-    } else {
-        options.create_new(true);
-    }
-    options.open(path).map_err(|error| {
-        if error.kind() == std::io::ErrorKind::AlreadyExists {
-            accelcal::Error::Exists(path.to_path_buf()).into()
-        } else {
-            anyhow::Error::from(accelcal::Error::Io {
-                path: path.to_path_buf(),
-                error,
-            })
+/// Longest line kept (bytes): a reading is well under 200; the rest of a longer line is
+/// dropped, and the line logged cut and counted as skipped.
+const MAX_LINE: usize = 4096;
+
+/// What the reading thread hands over.
+enum Chunk {
+    /// A whole line (its end `\n`, `\r\n` or `\r` removed).
+    Line(String),
+    /// A line longer than [`MAX_LINE`]: its start, and its length in bytes.
+    Long(String, usize),
+    /// The last line, which the stream ended in the middle of.
+    Cut(String),
+    /// The stream ended.
+    End,
+    /// The device failed.
+    Failed(String),
+}
+
+/// Reads `input` into lines on a thread of its own (so that a signal is seen while a read
+/// blocks); at most a few thousand lines wait.
+fn read_lines(
+    mut input: Box<dyn Read + Send>,
+) -> (
+    std::sync::mpsc::Receiver<Chunk>,
+    std::thread::JoinHandle<()>,
+) {
+    let (tx, rx) = std::sync::mpsc::sync_channel(4096);
+    let handle = std::thread::spawn(move || {
+        let mut buf = [0u8; 1 << 14];
+        let mut line: Vec<u8> = Vec::with_capacity(256);
+        let mut length = 0usize;
+        let mut after_cr = false;
+        let text = |l: &[u8]| String::from_utf8_lossy(l).into_owned();
+        loop {
+            let n = match input.read(&mut buf) {
+                Ok(0) => {
+                    if length > MAX_LINE {
+                        let _ = tx.send(Chunk::Long(text(&line), length));
+                    } else if length > 0 {
+                        let _ = tx.send(Chunk::Cut(text(&line)));
+                    }
+                    let _ = tx.send(Chunk::End);
+                    return;
+                }
+                Ok(n) => n,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::TimedOut
+                            | std::io::ErrorKind::Interrupted
+                            | std::io::ErrorKind::WouldBlock
+                    ) =>
+                {
+                    continue;
+                }
+                Err(e) => {
+                    let _ = tx.send(Chunk::Failed(e.to_string()));
+                    return;
+                }
+            };
+            for &b in &buf[..n] {
+                if b == b'\n' && after_cr {
+                    after_cr = false;
+                    continue;
+                }
+                after_cr = b == b'\r';
+                if b == b'\n' || b == b'\r' {
+                    let chunk = if length > MAX_LINE {
+                        Chunk::Long(text(&line), length)
+                    } else {
+                        Chunk::Line(text(&line))
+                    };
+                    if tx.send(chunk).is_err() {
+                        return;
+                    }
+                    line.clear();
+                    length = 0;
+                    continue;
+                }
+                length += 1;
+                if line.len() < MAX_LINE {
+                    line.push(b);
+                }
+            }
         }
-    })
+    });
+    (rx, handle)
+}
+
+/// How the reading ended.
+enum Ended {
+    /// Enough poses.
+    Done,
+    /// The stream ended or the device failed: why, in words.
+    Stream(String),
+    /// The stream cannot give a calibration (a stuck sensor, times not in seconds).
+    Diagnosed(String),
+    /// A signal, and what the session was doing.
+    Signal(i32, &'static str),
 }
 
 /// The state of a running session.
 struct Session {
     parser: LineParser,
+    clock: Clock<Sample>,
     guide: Guide,
     log: std::fs::File,
     rate: Option<f64>,
     samples: usize,
     bad: usize,
     line_no: usize,
-    poses: Arc<AtomicUsize>,
+    /// Readings in a row with the same accelerometer cells, and those cells.
+    same: usize,
+    last_accel: Option<Vec<String>>,
+    init_s: f64,
 }
+
+/// A failure of the session, with the readings logged before it.
+type Failure = (anyhow::Error, usize);
 
 impl Session {
     /// Appends `text` to the log at once (one write per line, so that a stop leaves whole
@@ -415,65 +698,109 @@ impl Session {
             .map_err(|e| anyhow::anyhow!("cannot append to the log: {e}"))
     }
 
-    /// Reads until enough poses are in (Ok(Ok)) or the stream stops (Ok(Err)); returns the
-    /// count of unreadable lines too.
+    /// Reads until enough poses are in or the stream stops; returns the count of unreadable
+    /// lines, the poses, the directions missing and how it ended.
     fn run(
         mut self,
-        mut input: impl BufRead,
+        rx: &std::sync::mpsc::Receiver<Chunk>,
         screen: &mut Screen,
-    ) -> anyhow::Result<(usize, Result<(), Stopped>)> {
+    ) -> Result<(usize, usize, Vec<String>, Ended), Failure> {
+        let ended = self.read(rx, screen).map_err(|e| (e, self.samples))?;
+        let (_, missing) = self.guide.coverage();
+        Ok((self.bad, self.guide.poses(), missing, ended))
+    }
+
+    fn read(
+        &mut self,
+        rx: &std::sync::mpsc::Receiver<Chunk>,
+        screen: &mut Screen,
+    ) -> anyhow::Result<Ended> {
+        use std::sync::mpsc::RecvTimeoutError;
         self.append("# accelcal record: t ax ay az [wx wy wz] in the sensor's raw units\n")?;
-        let mut buf = Vec::new();
         loop {
-            match input.read_until(b'\n', &mut buf) {
-                Ok(0) => {
-                    return Ok((self.bad, Err(self.stopped("the stream ended"))));
+            let signal = SIGNAL.load(Ordering::SeqCst);
+            if signal != 0 {
+                return Ok(Ended::Signal(signal, self.guide.doing()));
+            }
+            let chunk = match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(c) => c,
+                Err(RecvTimeoutError::Timeout) => continue,
+                Err(RecvTimeoutError::Disconnected) => Chunk::End,
+            };
+            let ended = match chunk {
+                Chunk::Line(text) => {
+                    self.line_no += 1;
+                    self.line(&text, screen)?
                 }
-                Ok(_) if !buf.ends_with(b"\n") => {
-                    // The last line of a stream that ended without a line break.
-                    let text = String::from_utf8_lossy(&buf).into_owned();
-                    buf.clear();
-                    if self.line(&text, screen)? {
-                        return Ok((self.bad, Ok(())));
-                    }
+                Chunk::Long(start, bytes) => {
+                    self.line_no += 1;
+                    self.skip(
+                        &start,
+                        &format!("{bytes} bytes long, more than {MAX_LINE}: cut"),
+                        screen,
+                    )?;
+                    None
                 }
-                Ok(_) => {
-                    let text = String::from_utf8_lossy(&buf[..buf.len() - 1]).into_owned();
-                    buf.clear();
-                    if self.line(&text, screen)? {
-                        return Ok((self.bad, Ok(())));
-                    }
+                Chunk::Cut(text) => {
+                    self.line_no += 1;
+                    self.skip(&text, "the stream ended in the middle of this line", screen)?;
+                    None
                 }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::TimedOut | std::io::ErrorKind::Interrupted
-                    ) => {}
-                Err(e) => {
-                    return Ok((
-                        self.bad,
-                        Err(self.stopped(&format!("the device stopped answering ({e})"))),
-                    ));
+                Chunk::End => {
+                    self.flush_clock(screen)?;
+                    Some(Ended::Stream(self.stopped("the stream ended")))
                 }
+                Chunk::Failed(e) => {
+                    self.flush_clock(screen)?;
+                    Some(Ended::Stream(
+                        self.stopped(&format!("the device stopped answering ({e})")),
+                    ))
+                }
+            };
+            if let Some(ended) = ended {
+                return Ok(ended);
             }
         }
     }
 
-    fn stopped(&self, what: &str) -> Stopped {
-        Stopped {
-            why: format!(
-                "{what} {} after {} of the poses ({} readings)",
-                self.guide.doing(),
-                self.guide.poses(),
-                self.samples
-            ),
-        }
+    fn stopped(&self, what: &str) -> String {
+        format!(
+            "{what} {} after {} of the poses ({} readings)",
+            self.guide.doing(),
+            self.guide.poses(),
+            self.samples
+        )
     }
 
-    /// Handles one line; true when the session has enough poses.
-    fn line(&mut self, text: &str, screen: &mut Screen) -> anyhow::Result<bool> {
-        self.line_no += 1;
-        let text = text.trim_end_matches('\r');
+    /// Logs `text` as a skipped line, and says why.
+    fn skip(&mut self, text: &str, reason: &str, screen: &mut Screen) -> anyhow::Result<()> {
+        self.bad += 1;
+        self.append(&format!("# skipped: {}\n", text.replace(['\n', '\r'], " ")))?;
+        if screen.json {
+            screen.json(&serde_json::json!({
+                "event": "skipped", "line": self.line_no, "reason": reason,
+                "count": self.bad,
+            }));
+        } else if self.bad <= SHOWN_BAD_LINES {
+            screen.line(&format!(
+                "! line {} skipped: {reason} ({} skipped so far)",
+                self.line_no, self.bad
+            ));
+        }
+        Ok(())
+    }
+
+    /// The reading the clock still holds at the end of the stream.
+    fn flush_clock(&mut self, screen: &mut Screen) -> anyhow::Result<()> {
+        if let Some((sample, Timed::Rejected(why))) = self.clock.finish() {
+            let text = format!("{} {}", sample.t.unwrap_or(0.0), sample.cells.join(" "));
+            self.skip(&text, &why, screen)?;
+        }
+        Ok(())
+    }
+
+    /// Handles one line; Some when the session ends.
+    fn line(&mut self, text: &str, screen: &mut Screen) -> anyhow::Result<Option<Ended>> {
         let sample = match self.parser.parse(text) {
             Line::Sample(s) => s,
             Line::Ignored => {
@@ -482,46 +809,81 @@ impl Session {
                     let line = if t.starts_with('#') {
                         format!("{t}\n")
                     } else {
-                        format!("# header: {t}\n")
+                        format!("# text: {t}\n")
                     };
                     self.append(&line)?;
                 }
-                return Ok(false);
+                return Ok(None);
+            }
+            Line::Refused(why) => {
+                self.append(&format!("# text: {}\n", text.trim()))?;
+                return usage(why);
             }
             Line::Bad(reason) => {
-                self.bad += 1;
-                self.append(&format!("# skipped: {}\n", text.replace(['\n', '\r'], " ")))?;
-                if screen.json {
-                    screen.json(&serde_json::json!({
-                        "event": "skipped", "line": self.line_no, "reason": reason,
-                        "count": self.bad,
-                    }));
-                } else if self.bad <= SHOWN_BAD_LINES {
-                    screen.line(&format!(
-                        "! line {} skipped: {reason} ({} skipped so far)",
-                        self.line_no, self.bad
-                    ));
-                }
-                return Ok(false);
+                self.skip(text, &reason, screen)?;
+                return Ok(None);
             }
         };
-        let t = match (sample.t, self.rate) {
+        let timed = match (sample.t, self.rate) {
             (Some(_), Some(_)) => {
-                anyhow::bail!(crate::output::UsageError(
-                    "the stream has a time column 't' and --rate was given: use one of them".into()
-                ))
+                return usage(
+                    "the stream has a time column 't' and --rate was given: use one of them",
+                );
             }
-            (Some(t), None) => t,
-            (None, Some(rate)) => self.samples as f64 / rate,
-            (None, None) => anyhow::bail!(crate::output::UsageError(
-                "the stream has no time column: give the sensor's sampling rate with --rate HZ \
-                 (or name a time column with --columns)"
-                    .into()
-            )),
+            (Some(t), None) => self.clock.push(t, sample),
+            (None, Some(rate)) => {
+                let t = self.samples as f64 / rate;
+                vec![(sample, Timed::At(t, None))]
+            }
+            (None, None) => {
+                return usage(
+                    "the stream has no time column: give the sensor's sampling rate with --rate \
+                     HZ (or name a time column with --columns)",
+                );
+            }
         };
+        for (sample, timed) in timed {
+            match timed {
+                Timed::Rejected(why) => {
+                    let text = format!("{} {}", sample.t.unwrap_or(0.0), sample.cells.join(" "));
+                    self.skip(&text, &why, screen)?;
+                }
+                Timed::At(t, note) => {
+                    if let Some(note) = note {
+                        self.append(&format!("# {note}\n"))?;
+                        screen.note(&note);
+                    }
+                    if let Some(ended) = self.reading(t, &sample, screen)? {
+                        return Ok(Some(ended));
+                    }
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// One reading at log time `t`.
+    fn reading(
+        &mut self,
+        t: f64,
+        sample: &Sample,
+        screen: &mut Screen,
+    ) -> anyhow::Result<Option<Ended>> {
         self.samples += 1;
-        self.append(&format!("{t} {}\n", sample.cells.join(" ")))?;
+        self.append(&format!("{t:?} {}\n", sample.cells.join(" ")))?;
+        let accel = &sample.cells[..3];
+        if self.last_accel.as_deref() == Some(accel) {
+            self.same += 1;
+        } else {
+            self.same = 1;
+            self.last_accel = Some(accel.to_vec());
+        }
         for event in self.guide.push(t, sample.accel) {
+            if matches!(event, Event::RestMoved { .. })
+                && let Some(why) = self.diagnose()
+            {
+                return Ok(Some(Ended::Diagnosed(why)));
+            }
             let (_, missing) = self.guide.coverage();
             let hint = (!missing.is_empty()).then(|| {
                 missing
@@ -534,8 +896,39 @@ impl Session {
             });
             screen.event(&event, hint.as_deref());
         }
-        self.poses.store(self.guide.poses(), Ordering::Relaxed);
-        Ok(self.guide.is_done())
+        Ok(self.guide.is_done().then_some(Ended::Done))
+    }
+
+    /// Why the initial rest cannot succeed, when the stream says so: a sensor that sends the
+    /// same reading over and over, or times too far apart to be seconds.
+    fn diagnose(&self) -> Option<String> {
+        let window = GuideOptions::default().window_s;
+        if let Some(step) = self.clock.median_step()
+            && step > window / 4.0
+        {
+            return Some(format!(
+                "the readings are {} apart on the time column (the median step), fewer than 4 \
+                 per second: the stillness window of {window} s cannot see the noise. If t is in \
+                 milliseconds, skip it and give the rate instead: --columns -,ax,ay,az[,wx,wy,wz] \
+                 --rate {}",
+                shown_number(step),
+                shown_number((1e3 / step * 100.0).round() / 100.0)
+            ));
+        }
+        let rate = self
+            .rate
+            .or_else(|| self.clock.median_step().map(|s| 1.0 / s))?;
+        if self.same >= 3 && self.same as f64 >= self.init_s * rate {
+            return Some(format!(
+                "the accelerometer sent the same reading ({}) {} times in a row ({:.1} s): a \
+                 still sensor's noise always moves its last digits, so it is stuck or the stream \
+                 repeats a stale value; check the sensor and its wiring",
+                self.last_accel.as_deref().unwrap_or_default().join(", "),
+                self.same,
+                self.same as f64 / rate
+            ));
+        }
+        None
     }
 }
 
@@ -564,7 +957,24 @@ fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow:
     if screen.json {
         cmd.arg("--json");
     }
-    let output = cmd.stderr(std::process::Stdio::inherit()).output()?;
+    let child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::inherit())
+        .spawn()?;
+    // A signal from now on ends the child (see `run`), which removes what it had written.
+    CHILD.store(child.id(), Ordering::SeqCst);
+    if SIGNAL.load(Ordering::SeqCst) != 0 {
+        // SAFETY: signalling our own child, not yet reaped.
+        unsafe {
+            libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+        }
+    }
+    let output = child.wait_with_output();
+    CHILD.store(0, Ordering::SeqCst);
+    let output = output?;
+    if SIGNAL.load(Ordering::SeqCst) != 0 {
+        anyhow::bail!("interrupted");
+    }
     if !output.status.success() {
         anyhow::bail!(
             "calibrating {} failed (see above); the log is kept: record more poses, or \
@@ -579,7 +989,7 @@ fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow:
             "plot": plot.display().to_string(), "calibration": calibration,
         }));
     } else {
-        std::io::stdout().write_all(&output.stdout)?;
+        screen.write(&String::from_utf8_lossy(&output.stdout));
         screen.line(&format!(
             "calibration written to {}, its plot to {}",
             a.out.display(),

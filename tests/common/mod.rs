@@ -46,3 +46,33 @@ pub fn calibrate_imu0(dir: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(extra);
     accelcal(dir, &args)
 }
+
+/// imu0 as two files in `dir` with a time column at 100 Hz (imu_tk's layout): the
+/// accelerometer `acc.txt` (`t ax ay az`) and the gyroscope `gyr.txt` (`t wx wy wz`).
+pub fn split_imu0(dir: &Path) {
+    let text = std::fs::read_to_string(IMU0).unwrap();
+    let (mut acc, mut gyr) = (String::new(), String::new());
+    for (j, line) in text.lines().enumerate() {
+        let v: Vec<&str> = line.split_whitespace().collect();
+        let t = j as f64 / 100.0;
+        acc += &format!("{t:.2} {} {} {}\n", v[0], v[1], v[2]);
+        gyr += &format!("{t:.2} {} {} {}\n", v[3], v[4], v[5]);
+    }
+    std::fs::write(dir.join("acc.txt"), acc).unwrap();
+    std::fs::write(dir.join("gyr.txt"), gyr).unwrap();
+}
+
+/// A character device node like /dev/null (1,3), /dev/zero (1,5) or /dev/full (1,7) at
+/// `path`, when this test may make one (root); false, said on stderr, otherwise.
+pub fn device(path: &Path, minor: u32) -> bool {
+    let ok = Command::new("mknod")
+        .arg(path)
+        .args(["c", "1", &minor.to_string()])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        eprintln!("not root: the device-node cases are skipped");
+    }
+    ok
+}

@@ -7,6 +7,8 @@
 use crate::calibration::Calibration;
 use crate::coefficients::{A0, COUNT, Coefficients, E, E_CELLS, K, K2, NAMES};
 use crate::error::{Error, Result};
+use crate::gyro::GyroModel;
+use crate::io::table::shown_number as num;
 use serde::de::{self, DeserializeSeed, MapAccess, SeqAccess, Visitor};
 use serde_json::{Map, Value};
 use std::fmt;
@@ -35,6 +37,35 @@ pub const MIN_E_SINGULAR_VALUE: f64 = 0.5;
 /// Largest |K2_i / K_i|, 1/g: the quadratic term at 1 g at most a tenth of the linear one.
 pub const MAX_QUADRATIC_RATIO: f64 = 0.1;
 
+/// Longest unit name accepted.
+pub const MAX_UNIT_CHARS: usize = 32;
+
+/// Checks the name of a sensor's unit (`count`, `m/s^2`, `m/s²`, `deg/s`, `µg`): letters,
+/// digits, `/` and `^` only, at most [`MAX_UNIT_CHARS`]. A unit is pasted into exports (a C
+/// header, a YAML file), so it must not be able to carry code, a comment or a new key. The
+/// message completes "--unit …" or "field 'output_unit' …".
+pub fn check_unit(unit: &str) -> std::result::Result<(), String> {
+    let count = unit.chars().count();
+    if count == 0 || count > MAX_UNIT_CHARS {
+        return Err(format!(
+            "must name a unit in 1 to {MAX_UNIT_CHARS} characters (e.g. count, m/s^2, deg/s), \
+             not {count} characters"
+        ));
+    }
+    match unit
+        .chars()
+        .find(|&c| !(c.is_alphanumeric() || c == '/' || c == '^'))
+    {
+        None => Ok(()),
+        Some(c) => Err(format!(
+            "'{}' has the character '{}': a unit is letters, digits, '/' and '^' (e.g. count, \
+             m/s^2, deg/s, µg)",
+            crate::io::table::shown(unit),
+            c.escape_debug()
+        )),
+    }
+}
+
 /// Checks a local gravity in m/s²; the message completes "--g …" or "field 'g_local' …".
 pub fn check_g_local(g: f64) -> std::result::Result<(), String> {
     if G_LOCAL_RANGE.contains(&g) {
@@ -54,7 +85,7 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
     let field = |k: usize| format!("coefficients.{}", NAMES[k]);
     for k in 0..COUNT {
         if !c.0[k].is_finite() {
-            return Err((field(k), format!("is {}, not a finite number", c.0[k])));
+            return Err((field(k), format!("is {}, not a finite number", num(c.0[k]))));
         }
     }
     for k in K..A0 {
@@ -65,7 +96,7 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
                 format!(
                     "is {}: a scale factor's size must lie between {:e} and {:e} output units \
                      per g",
-                    c.0[k],
+                    num(c.0[k]),
                     SCALE_RANGE.start(),
                     SCALE_RANGE.end()
                 ),
@@ -80,7 +111,7 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
             format!(
                 "is {}, more than {MAX_SCALE_RATIO}× another axis's scale factor (the axes of \
                  one sensor share a unit)",
-                c.0[k]
+                num(c.0[k])
             ),
         ));
     }
@@ -90,7 +121,7 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
                 field(k),
                 format!(
                     "is {} g: a bias beyond ±{MAX_BIAS_G} g is no accelerometer's",
-                    c.0[k]
+                    num(c.0[k])
                 ),
             ));
         }
@@ -102,7 +133,7 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
                 format!(
                     "is {} rad: a misalignment beyond ±{MAX_MISALIGNMENT_RAD} rad (29°) is a \
                      mounting error, not a sensor coefficient",
-                    c.0[k]
+                    num(c.0[k])
                 ),
             ));
         }
@@ -135,6 +166,84 @@ pub fn check_coefficients(c: &Coefficients) -> std::result::Result<(), (String, 
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// Largest |gyroscope bias|, rad/s (573°/s): beyond the full scale of most gyroscopes.
+pub const MAX_GYRO_BIAS_RAD_S: f64 = 10.0;
+
+/// Checks a gyroscope's coefficients with the accelerometer's bounds (scale factors in
+/// [`SCALE_RANGE`] raw units per rad/s and within [`MAX_SCALE_RATIO`] of each other,
+/// misalignments within [`MAX_MISALIGNMENT_RAD`] and E far from singular) and a bias of at
+/// most [`MAX_GYRO_BIAS_RAD_S`]; on failure returns the field (`gyroscope.NAME`) and why.
+pub fn check_gyroscope(g: &GyroModel) -> std::result::Result<(), (String, String)> {
+    let axes = ["x", "y", "z"];
+    for i in 0..3 {
+        let k = g.scale[i];
+        if !SCALE_RANGE.contains(&k.abs()) {
+            return Err((
+                format!("gyroscope.scale[{i}]"),
+                format!(
+                    "is {}: the scale factor of axis {} must lie between {:e} and {:e} raw \
+                     units per rad/s",
+                    num(k),
+                    axes[i],
+                    SCALE_RANGE.start(),
+                    SCALE_RANGE.end()
+                ),
+            ));
+        }
+    }
+    let ks = g.scale.abs();
+    if ks.max() > MAX_SCALE_RATIO * ks.min() {
+        let i = ks.imax();
+        return Err((
+            format!("gyroscope.scale[{i}]"),
+            format!(
+                "is {}, more than {MAX_SCALE_RATIO}× another axis's scale factor (the axes of \
+                 one sensor share a unit)",
+                num(g.scale[i])
+            ),
+        ));
+    }
+    for i in 0..3 {
+        let rate = g.bias[i] / g.scale[i];
+        if rate.abs() > MAX_GYRO_BIAS_RAD_S {
+            return Err((
+                format!("gyroscope.bias[{i}]"),
+                format!(
+                    "is {} raw units, {} rad/s: a bias beyond ±{MAX_GYRO_BIAS_RAD_S} rad/s is \
+                     no gyroscope's",
+                    num(g.bias[i]),
+                    num(rate)
+                ),
+            ));
+        }
+    }
+    for r in 0..3 {
+        for c in (0..3).filter(|&c| c != r) {
+            let e = g.misalignment[(r, c)];
+            if e.abs() > MAX_MISALIGNMENT_RAD {
+                return Err((
+                    format!("gyroscope.misalignment[{r}][{c}]"),
+                    format!(
+                        "is {} rad: a misalignment beyond ±{MAX_MISALIGNMENT_RAD} rad (29°) is a \
+                         mounting error, not a sensor coefficient",
+                        num(e)
+                    ),
+                ));
+            }
+        }
+    }
+    if g.misalignment.singular_values().min() < MIN_E_SINGULAR_VALUE {
+        return Err((
+            "gyroscope.misalignment".into(),
+            format!(
+                "is nearly singular (smallest singular value below {MIN_E_SINGULAR_VALUE}): two \
+                 calibrated axes would be nearly parallel"
+            ),
+        ));
     }
     Ok(())
 }
@@ -248,6 +357,7 @@ impl<'de> Visitor<'de> for UniqueKeys {
 mod tests {
     use super::*;
     use crate::coefficients::TABLE2;
+    use nalgebra::Vector3;
 
     #[test]
     fn the_paper_truth_passes_and_each_bound_names_its_field() {
@@ -276,6 +386,53 @@ mod tests {
         }
         assert!(c.e_matrix().determinant().abs() < 1e-12);
         assert_eq!(check_coefficients(&c).unwrap_err().0, "coefficients");
+    }
+
+    #[test]
+    fn units_are_letters_digits_slash_and_caret() {
+        for ok in ["count", "m/s^2", "m/s²", "deg/s", "µg", "LSB", "rad/s", "g"] {
+            assert_eq!(check_unit(ok), Ok(()), "{ok}");
+        }
+        for bad in [
+            "LSB */ extern int x; /*",
+            "g\nbias: 1",
+            "a b",
+            "",
+            "m/s\u{1b}[2J",
+        ] {
+            let e = check_unit(bad).unwrap_err();
+            assert!(!e.chars().any(char::is_control), "{e:?}");
+        }
+        assert!(check_unit(&"x".repeat(33)).is_err());
+    }
+
+    #[test]
+    fn gyroscope_coefficients_have_bounds_and_messages_short_numbers() {
+        let good = GyroModel::ideal(7506.0);
+        assert_eq!(check_gyroscope(&good), Ok(()));
+        let field = |f: &dyn Fn(&mut GyroModel)| {
+            let mut g = good;
+            f(&mut g);
+            check_gyroscope(&g).unwrap_err()
+        };
+        let (name, why) = field(&|g| g.scale[0] = 1e-300);
+        assert_eq!(name, "gyroscope.scale[0]");
+        assert!(why.starts_with("is 1e-300:"), "{why}");
+        assert_eq!(
+            field(&|g| g.scale[2] = 7506.0 * 20.0).0,
+            "gyroscope.scale[2]"
+        );
+        // 11 rad/s of bias on y, 9 on x (inside).
+        assert_eq!(
+            field(&|g| g.bias = Vector3::new(9.0, 11.0, 0.0) * 7506.0).0,
+            "gyroscope.bias[1]"
+        );
+        assert_eq!(
+            field(&|g| g.misalignment[(1, 2)] = 0.6).0,
+            "gyroscope.misalignment[1][2]"
+        );
+        let (_, why) = field(&|g| g.bias[0] = 1e300);
+        assert!(why.len() < 120, "{why}");
     }
 
     #[test]

@@ -112,6 +112,8 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
         .as_str()
         .ok_or_else(|| bad("field 'output_unit' is not a string".into()))?
         .to_string();
+    crate::validate::check_unit(&output_unit)
+        .map_err(|why| bad(format!("field 'output_unit' {why}")))?;
     let coefs = field("coefficients")?;
     let mut values = [0.0; COUNT];
     for (k, name) in NAMES.iter().enumerate() {
@@ -302,6 +304,10 @@ pub fn parse_gyroscope(file: &str, v: &Value) -> Result<Option<GyroCalibration>>
     if model.inverse_matrix().is_none() {
         return Err(bad("field 'gyroscope.misalignment' is singular".into()));
     }
+    crate::validate::check_gyroscope(&model)
+        .map_err(|(field, why)| bad(format!("field '{field}' {why}")))?;
+    crate::validate::check_unit(&unit)
+        .map_err(|why| bad(format!("field 'gyroscope.unit' {why}")))?;
     let s = g.get("std").unwrap_or(&Value::Null);
     let std = GyroStd {
         scale: vec3(s.get("scale"), "std.scale").unwrap_or_default(),

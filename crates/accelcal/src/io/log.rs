@@ -306,17 +306,18 @@ impl Rows for LogRows<'_> {
         self.roles.is_some()
     }
 
-    fn reserve(&mut self, rows: usize) {
+    fn reserve(&mut self, rows: usize) -> std::result::Result<(), ()> {
         let Some(roles) = &self.roles else {
-            return;
+            return Ok(());
         };
         if roles.t.is_some() {
-            self.t.reserve(rows);
+            self.t.try_reserve(rows).map_err(|_| ())?;
         }
-        self.accel.reserve(rows);
+        self.accel.try_reserve(rows).map_err(|_| ())?;
         if roles.gyro.is_some() {
-            self.gyro.reserve(rows);
+            self.gyro.try_reserve(rows).map_err(|_| ())?;
         }
+        Ok(())
     }
 
     fn numbers(&mut self, line: usize, values: &[f64]) {

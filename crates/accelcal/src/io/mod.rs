@@ -7,6 +7,7 @@ pub mod export_c;
 pub mod export_fusion;
 pub mod export_gyro;
 pub mod log;
+pub mod noise_yaml;
 pub mod positions_file;
 pub mod table;
 pub mod write;

@@ -125,11 +125,36 @@ impl FromIterator<usize> for LineNumbers {
 /// Longest piece of a cell echoed in a message: a 10 MB field must not flood the terminal.
 const SHOWN_CHARS: usize = 40;
 
-/// `cell` cut to a readable length for a message.
-pub(crate) fn shown(cell: &str) -> String {
-    match cell.char_indices().nth(SHOWN_CHARS) {
-        Some((at, _)) => format!("{}… ({} bytes)", &cell[..at], cell.len()),
-        None => cell.to_string(),
+/// `cell` cut to a readable length for a message, its control characters escaped (`\u{1b}`),
+/// so that text from a file or a device cannot drive the terminal it is shown on.
+pub fn shown(cell: &str) -> String {
+    let (kept, cut) = match cell.char_indices().nth(SHOWN_CHARS) {
+        Some((at, _)) => (&cell[..at], true),
+        None => (cell, false),
+    };
+    let mut text: String = kept
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect();
+    if cut {
+        text += &format!("… ({} bytes)", cell.len());
+    }
+    text
+}
+
+/// `x` for a message: plain decimals in a readable range, exponent notation beyond it (a
+/// number of 300 digits says nothing to a reader).
+pub fn shown_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -214,9 +239,10 @@ pub(crate) trait Rows {
     fn takes_numbers(&self) -> bool;
     /// One data row of finite numbers found on `line` (only while [`Rows::takes_numbers`]).
     fn numbers(&mut self, line: usize, values: &[f64]);
-    /// Room for about `rows` more rows (estimated from the file's size), so that a long log
-    /// is not copied as its columns grow.
-    fn reserve(&mut self, rows: usize);
+    /// Room for `rows` more rows (first estimated from the file's size, so that a long log is
+    /// not copied as its columns grow; then before each block): Err when the memory is not
+    /// there, which the reader reports in words instead of aborting.
+    fn reserve(&mut self, rows: usize) -> std::result::Result<(), ()>;
 }
 
 /// What the scanner skipped before the table.
@@ -417,6 +443,20 @@ impl Shape {
     }
 }
 
+/// Longest line before the table (bytes).
+const MAX_HEAD_LINE: usize = 1 << 20;
+
+/// The error of a reader that cannot get the memory for the rows after line `line`.
+fn out_of_memory(file: &str, line: usize) -> Error {
+    Error::File {
+        file: file.to_string(),
+        message: format!(
+            "out of memory after line {line}: the file is larger than this computer can hold \
+             (split it, or free memory)"
+        ),
+    }
+}
+
 /// Reads the table in `input` (the content of `file`) into `rows`.
 pub(crate) fn scan(
     file: &str,
@@ -448,7 +488,23 @@ pub(crate) fn scan(
     let mut candidate: Option<(usize, String)> = None;
     let (start_line, start, second) = loop {
         buf.clear();
-        if input.read_until(b'\n', &mut buf).map_err(io)? == 0 {
+        // A line before the table is short (a header, metadata): a longer one is no log's.
+        let read = (&mut input)
+            .take(MAX_HEAD_LINE as u64 + 1)
+            .read_until(b'\n', &mut buf)
+            .map_err(io)?;
+        if buf.len() > MAX_HEAD_LINE {
+            return Err(Error::File {
+                file: file.to_string(),
+                message: format!(
+                    "line {}: more than {} MiB without a line break before the table: not a \
+                     log of readings",
+                    line_no + 1,
+                    MAX_HEAD_LINE >> 20
+                ),
+            });
+        }
+        if read == 0 {
             match candidate {
                 Some((l, text)) => break (l, text, None),
                 None => {
@@ -466,6 +522,16 @@ pub(crate) fn scan(
         line_no += 1;
         consumed += buf.len() as u64;
         let text = decode(file, line_no, &buf)?.trim();
+        if text.contains('\r') {
+            return Err(Error::File {
+                file: file.to_string(),
+                message: format!(
+                    "line {line_no} holds carriage returns (\\r) inside it: lines that end in \
+                     \\r alone (old Mac text) read as one line; convert them first with \
+                     tr '\\r' '\\n' < {file} > NEW"
+                ),
+            });
+        }
         if opts.skip_rows.is_some_and(|n| line_no <= n) {
             if !text.is_empty() {
                 skip(&mut preamble, line_no, text);
@@ -558,7 +624,8 @@ pub(crate) fn scan(
     }
     if let Some(size) = size {
         let row = second.as_ref().map_or(&start, |(_, text)| text);
-        rows.reserve((size.saturating_sub(consumed) / (row.len() as u64 + 1)) as usize + 2);
+        rows.reserve((size.saturating_sub(consumed) / (row.len() as u64 + 1)) as usize + 2)
+            .map_err(|()| out_of_memory(file, line_no))?;
     }
     let mut scratch = Scratch::default();
     if !shape.has_header {
@@ -573,6 +640,9 @@ pub(crate) fn scan(
     loop {
         // A line longer than a block doubles the read, so that it costs linear time.
         let wanted = BLOCK.max(block.len()) as u64;
+        block
+            .try_reserve(wanted as usize)
+            .map_err(|_| out_of_memory(file, line_no))?;
         let eof = (&mut input)
             .take(wanted)
             .read_to_end(&mut block)
@@ -586,6 +656,9 @@ pub(crate) fn scan(
             Some(k) => k + 1,
             None => continue,
         };
+        let lines = block[..end].iter().filter(|&&b| b == b'\n').count() + 1;
+        rows.reserve(lines)
+            .map_err(|()| out_of_memory(file, line_no))?;
         shape.block(file, rows, &block[..end], &mut line_no, &mut scratch)?;
         block.drain(..end);
     }
@@ -631,10 +704,14 @@ impl Rows for Table {
         self.cells.iter().all(|c| c.text.is_none())
     }
 
-    fn reserve(&mut self, rows: usize) {
+    fn reserve(&mut self, rows: usize) -> std::result::Result<(), ()> {
         for col in &mut self.cells {
-            col.values.reserve(rows);
+            col.values.try_reserve(rows).map_err(|_| ())?;
+            if let Some(text) = &mut col.text {
+                text.try_reserve(rows).map_err(|_| ())?;
+            }
         }
+        Ok(())
     }
 
     fn numbers(&mut self, line: usize, values: &[f64]) {
@@ -905,8 +982,30 @@ pub fn find_in(file: &str, columns: &[String], aliases: &[&str]) -> Result<Optio
     }
 }
 
-/// Opens `path` for buffered reading.
+/// Opens `path` for buffered reading. A character device or a FIFO (a serial port, a
+/// terminal, `/dev/zero`, a named pipe) is refused: it may never end, and a live sensor is
+/// `accelcal record`'s to read.
 pub(crate) fn open(path: &Path) -> Result<(std::io::BufReader<std::fs::File>, Option<u64>)> {
+    use std::os::unix::fs::FileTypeExt;
+    if let Ok(kind) = std::fs::metadata(path).map(|m| m.file_type())
+        && (kind.is_char_device() || kind.is_fifo() || kind.is_socket())
+    {
+        return Err(Error::File {
+            file: path.display().to_string(),
+            message: format!(
+                "is a {}, not a file: a stream may never end. To record a sensor's stream, \
+                 use `accelcal record --port DEV` (or `record -` for a pipe); save a stream to \
+                 a file first to read it here",
+                if kind.is_char_device() {
+                    "character device"
+                } else if kind.is_fifo() {
+                    "named pipe (FIFO)"
+                } else {
+                    "socket"
+                }
+            ),
+        });
+    }
     let f = std::fs::File::open(path).map_err(|error| Error::Io {
         path: path.to_path_buf(),
         error,

@@ -8,6 +8,9 @@
 //! cannot both believe they wrote the same file. An output that is one of the command's inputs
 //! is refused even with `force`.
 //!
+//! A new output gets the mode the user's umask gives (`0666 & !umask`, like `>` in a shell);
+//! a file replaced with `force` keeps its own mode.
+//!
 //! Temporary files live in a process-wide list so that a signal handler can remove them
 //! ([`remove_temporaries`]); their names start with `.` and end in `.accelcal-tmp`, so no
 //! reader takes them for an output.
@@ -25,6 +28,19 @@ pub const STDOUT: &str = "-";
 
 /// The suffix of every temporary file accelcal writes.
 pub const TEMP_SUFFIX: &str = ".accelcal-tmp";
+
+/// The input name that stands for standard input (when it is a file, an output must not be
+/// that file either).
+pub const STDIN: &str = "/dev/stdin";
+
+/// How an input is named in a message.
+fn input_name(input: &Path) -> String {
+    if input == Path::new(STDIN) {
+        "standard input".into()
+    } else {
+        input.display().to_string()
+    }
+}
 
 /// Where one output goes, decided before the command does any work.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -82,7 +98,7 @@ impl Target {
                             path,
                             &format!(
                                 "is also the input {}: an output never replaces an input",
-                                input.display()
+                                input_name(input)
                             ),
                         ));
                     }
@@ -185,6 +201,9 @@ impl Target {
         staged.replace = *replace;
         staged.resolved = resolved.clone();
         let file = staged.file.as_mut().expect("a new staged file");
+        if *replace {
+            keep_mode(resolved, file.as_file()).map_err(io_error(path))?;
+        }
         file.write_all(bytes)
             .and_then(|()| file.as_file().sync_all())
             .map_err(io_error(path))?;
@@ -222,6 +241,49 @@ fn same_file(a: &Path, b: &Path) -> bool {
     match (fs::metadata(a), fs::metadata(b)) {
         (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
         _ => false,
+    }
+}
+
+/// Gives `file` the mode of the existing file at `old` (a replacement keeps the mode the user
+/// chose).
+fn keep_mode(old: &Path, file: &fs::File) -> std::io::Result<()> {
+    file.set_permissions(fs::metadata(old)?.permissions())
+}
+
+/// Creates the log-like file `path` that a command appends to as it runs (checked already
+/// as `target`): a device or FIFO is opened in place (never created, truncated or removed);
+/// a new regular file is created with the umask's mode; under `force` an existing file is
+/// replaced at once by a new empty file with the old one's mode (never truncated in place,
+/// so a reader of the old file keeps its content). The flag says whether the file is new
+/// (the caller may remove it again).
+pub fn create_live(target: &Target) -> Result<(fs::File, bool)> {
+    match target {
+        Target::Stdout => Err(refused(
+            target.path(),
+            "standard output shows the session: give the log a file name",
+        )),
+        Target::InPlace(path) => fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map(|f| (f, false))
+            .map_err(io_error(path)),
+        Target::File {
+            path,
+            resolved,
+            replace,
+        } => {
+            let name = resolved.file_name().expect("checked in Target::check");
+            let mut staged = Staged::new_in(folder_of(resolved), name, path)?;
+            staged.replace = *replace;
+            staged.resolved = resolved.clone();
+            let file = staged.file.as_ref().expect("a new staged file").as_file();
+            if *replace {
+                keep_mode(resolved, file).map_err(io_error(path))?;
+            }
+            let file = file.try_clone().map_err(io_error(path))?;
+            staged.commit()?;
+            Ok((file, true))
+        }
     }
 }
 
@@ -273,9 +335,11 @@ impl Staged {
         prefix.push(".");
         // Registered under the lock, so a signal cannot come between creation and listing.
         let mut list = live();
+        // 0666 less the umask, as the shell's `>` makes a file (tempfile's default is 0600).
         let file = tempfile::Builder::new()
             .prefix(&prefix)
             .suffix(TEMP_SUFFIX)
+            .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
             .tempfile_in(dir)
             .map_err(|error| {
                 refused(

@@ -1,10 +1,23 @@
 //! Lines of a live sensor stream: CSV or whitespace-separated numbers (`ax,ay,az[,wx,wy,wz]`,
 //! with or without a leading time column, an optional header line of column names), or
-//! MotionCal/Adafruit `Raw:ax,ay,az,gx,gy,gz,mx,my,mz` lines. The layout is fixed by the
-//! first line that parses; a later line that does not fit it is reported, never fatal.
+//! MotionCal/Adafruit `Raw:ax,ay,az,gx,gy,gz,mx,my,mz` lines.
+//!
+//! The columns are named as a log file's are ([`crate::io::log`]: `--columns`, else the
+//! header, else the width), with the same aliases (`time`, `acc_x`, `gyroX`, …). The layout is
+//! fixed by the first line whose cells are all numbers, so a boot banner before the readings
+//! is text, not a layout; the header is the text line right before that first reading when it
+//! has as many cells. A header that names no accelerometer is refused ([`Line::Refused`]):
+//! the stream's order is then not guessed. A later line that does not fit the layout is
+//! reported, never fatal.
+//!
+//! The times of the readings go through a [`Clock`]: one timestamp that breaks the sequence
+//! (a lost decimal point) is rejected alone, and a device that restarts its clock starts a new
+//! segment whose times continue the log's.
 
-use crate::io::log::default_columns;
+use crate::io::log::{default_columns, find_roles};
+use crate::io::table::{shown, shown_number};
 use nalgebra::Vector3;
+use std::collections::VecDeque;
 
 /// One parsed sample, with the text of its numbers as they arrived (so that the log keeps
 /// them digit for digit).
@@ -25,10 +38,14 @@ pub struct Sample {
 pub enum Line {
     /// A reading.
     Sample(Sample),
-    /// Blank, a comment (`#…`), or the header line naming the columns.
+    /// Blank, a comment (`#…`), the header line, or text before the first reading (a boot
+    /// banner).
     Ignored,
     /// A line that is not a reading of the stream's layout, and why.
     Bad(String),
+    /// The stream cannot be read as it is (a header without accelerometer columns): the user
+    /// must name the columns.
+    Refused(String),
 }
 
 /// Where each quantity sits in a line.
@@ -41,29 +58,34 @@ struct Layout {
     gyro: Option<[usize; 3]>,
 }
 
-/// Parses the lines of one stream (the layout is learnt from its first good line).
+/// Parses the lines of one stream (the layout is learnt from its first reading).
 #[derive(Clone, Debug, Default)]
 pub struct LineParser {
     /// Names the user gave (`--columns`), in order; `-` skips a column.
     names: Vec<String>,
     layout: Option<Layout>,
-    last_t: Option<f64>,
+    /// The last text line before the first reading, split: the header if it fits.
+    last_text: Option<Vec<String>>,
 }
 
-fn layout_from_names(names: &[&str], width: usize, raw_prefix: bool) -> Result<Layout, String> {
-    let find = |n: &str| names.iter().position(|c| *c == n);
-    let triple = |a: &str, b: &str, c: &str| match (find(a), find(b), find(c)) {
-        (Some(x), Some(y), Some(z)) => Some([x, y, z]),
-        _ => None,
-    };
-    let accel = triple("ax", "ay", "az")
-        .ok_or_else(|| format!("no columns ax, ay, az among {}", names.join(",")))?;
+/// The stream as a file name in messages.
+const STREAM: &str = "the stream";
+
+fn layout_from_names(names: &[String], width: usize, raw_prefix: bool) -> Result<Layout, String> {
+    let names: Vec<String> = names
+        .iter()
+        .map(|n| if n == "-" { String::new() } else { n.clone() })
+        .collect();
+    let roles = find_roles(STREAM, &names).map_err(|e| match e {
+        crate::Error::File { message, .. } => message,
+        other => other.to_string(),
+    })?;
     Ok(Layout {
         width,
         raw_prefix,
-        t: find("t"),
-        accel,
-        gyro: triple("wx", "wy", "wz"),
+        t: roles.t,
+        accel: roles.accel,
+        gyro: roles.gyro,
     })
 }
 
@@ -73,6 +95,19 @@ fn split(body: &str) -> Vec<&str> {
     } else {
         body.split_ascii_whitespace().collect()
     }
+}
+
+fn number(cell: &str) -> Option<f64> {
+    cell.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// True when `cells` look like column names (each starts with a letter or `_`).
+fn names_like(cells: &[&str]) -> bool {
+    cells.iter().all(|c| {
+        c.chars()
+            .next()
+            .is_some_and(|ch| ch.is_alphabetic() || ch == '_')
+    })
 }
 
 impl LineParser {
@@ -85,6 +120,20 @@ impl LineParser {
         }
     }
 
+    /// Checks the names given with `--columns` (before any line arrives).
+    pub fn check_columns(&self) -> Result<(), String> {
+        if self.names.is_empty() {
+            return Ok(());
+        }
+        layout_from_names(&self.names, self.names.len(), false).map(|_| ())
+    }
+
+    /// True when `--columns` names a time column.
+    pub fn named_time(&self) -> bool {
+        !self.names.is_empty()
+            && layout_from_names(&self.names, self.names.len(), false).is_ok_and(|l| l.t.is_some())
+    }
+
     /// True once the stream's layout is known and has a time column.
     pub fn has_time(&self) -> Option<bool> {
         self.layout.as_ref().map(|l| l.t.is_some())
@@ -93,6 +142,48 @@ impl LineParser {
     /// True once the layout is known and has a gyroscope.
     pub fn has_gyro(&self) -> bool {
         self.layout.as_ref().is_some_and(|l| l.gyro.is_some())
+    }
+
+    /// The layout for the first reading, `cells` (all numbers).
+    fn learn(&mut self, cells: &[&str], raw_prefix: bool) -> Result<Layout, Line> {
+        let header = self.last_text.take().filter(|h| h.len() == cells.len());
+        let names: Vec<String> = if !self.names.is_empty() {
+            if !raw_prefix && self.names.len() > cells.len() {
+                return Err(Line::Bad(format!(
+                    "--columns names {} columns but the line has {}",
+                    self.names.len(),
+                    cells.len()
+                )));
+            }
+            self.names.clone()
+        } else if raw_prefix {
+            // MotionCal's order: accelerometer, gyroscope, magnetometer; no time.
+            ["ax", "ay", "az", "wx", "wy", "wz"]
+                .iter()
+                .take(if cells.len() >= 6 { 6 } else { 3 })
+                .map(|s| s.to_string())
+                .collect()
+        } else if let Some(header) = header {
+            return layout_from_names(&header, cells.len(), false).map_err(|e| {
+                Line::Refused(format!(
+                    "the header '{}' does not say where the accelerometer is ({e}); the \
+                     order of the columns is not guessed: name them with --columns (e.g. \
+                     t,ax,ay,az,wx,wy,wz)",
+                    shown(&header.join(","))
+                ))
+            });
+        } else {
+            match default_columns(cells.len()) {
+                Some(n) => n.iter().map(|s| s.to_string()).collect(),
+                None => {
+                    return Err(Line::Bad(format!(
+                        "{} fields: name the columns with --columns (e.g. t,ax,ay,az)",
+                        cells.len()
+                    )));
+                }
+            }
+        };
+        layout_from_names(&names, cells.len(), raw_prefix).map_err(Line::Refused)
     }
 
     /// Parses one line (without its line break).
@@ -107,51 +198,18 @@ impl LineParser {
         };
         let cells = split(body);
         if self.layout.is_none() {
-            let header = !raw_prefix
-                && self.names.is_empty()
-                && cells
-                    .iter()
-                    .all(|c| c.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic()));
-            if header {
-                return match layout_from_names(&cells, cells.len(), false) {
-                    Ok(layout) => {
-                        self.layout = Some(layout);
-                        Line::Ignored
-                    }
-                    Err(e) => Line::Bad(format!("a header line, but {e}")),
-                };
-            }
-            let names: Vec<String> = if !self.names.is_empty() {
-                self.names.clone()
-            } else if raw_prefix {
-                // MotionCal's order: accelerometer, gyroscope, magnetometer; no time.
-                ["ax", "ay", "az", "wx", "wy", "wz"]
-                    .iter()
-                    .take(if cells.len() >= 6 { 6 } else { 3 })
-                    .map(|s| s.to_string())
-                    .collect()
-            } else {
-                match default_columns(cells.len()) {
-                    Some(n) => n.iter().map(|s| s.to_string()).collect(),
-                    None => {
-                        return Line::Bad(format!(
-                            "{} fields: name the columns with --columns (e.g. t,ax,ay,az)",
-                            cells.len()
-                        ));
-                    }
+            if !cells.iter().all(|c| number(c).is_some()) {
+                if raw_prefix {
+                    return Line::Bad("a Raw: line whose fields are not all numbers".into());
                 }
-            };
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            if !raw_prefix && names.len() > cells.len() {
-                return Line::Bad(format!(
-                    "--columns names {} columns but the line has {}",
-                    names.len(),
-                    cells.len()
-                ));
+                // Text before the readings: a banner, or the header if a reading follows.
+                self.last_text =
+                    names_like(&cells).then(|| cells.iter().map(|c| c.to_string()).collect());
+                return Line::Ignored;
             }
-            match layout_from_names(&names, cells.len(), raw_prefix) {
+            match self.learn(&cells, raw_prefix) {
                 Ok(layout) => self.layout = Some(layout),
-                Err(e) => return Line::Bad(e),
+                Err(line) => return line,
             }
         }
         let layout = self.layout.as_ref().expect("layout learnt above");
@@ -164,22 +222,20 @@ impl LineParser {
                 if layout.raw_prefix { " after Raw:" } else { "" }
             ));
         }
-        let number = |i: usize| -> Result<f64, String> {
-            cells[i]
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("field {} '{}' is not a finite number", i + 1, cells[i]))
+        let value = |i: usize| -> Result<f64, String> {
+            number(cells[i]).ok_or_else(|| {
+                format!(
+                    "field {} '{}' is not a finite number",
+                    i + 1,
+                    shown(cells[i])
+                )
+            })
         };
         let vector = |idx: [usize; 3]| -> Result<Vector3<f64>, String> {
-            Ok(Vector3::new(
-                number(idx[0])?,
-                number(idx[1])?,
-                number(idx[2])?,
-            ))
+            Ok(Vector3::new(value(idx[0])?, value(idx[1])?, value(idx[2])?))
         };
         let parsed = (|| -> Result<Sample, String> {
-            let t = layout.t.map(number).transpose()?;
+            let t = layout.t.map(value).transpose()?;
             let accel = vector(layout.accel)?;
             let gyro = layout.gyro.map(vector).transpose()?;
             let mut idx: Vec<usize> = layout.accel.to_vec();
@@ -192,21 +248,156 @@ impl LineParser {
             })
         })();
         match parsed {
-            Ok(sample) => {
-                if let (Some(t), Some(last)) = (sample.t, self.last_t)
-                    && t <= last
-                {
-                    return Line::Bad(format!(
-                        "time {t} does not increase (previous sample: {last})"
-                    ));
-                }
-                if sample.t.is_some() {
-                    self.last_t = sample.t;
-                }
-                Line::Sample(sample)
-            }
+            Ok(sample) => Line::Sample(sample),
             Err(e) => Line::Bad(e),
         }
+    }
+}
+
+/// Steps kept for the median step.
+const STEPS: usize = 32;
+/// Steps needed before a jump can be told from the rhythm of the stream.
+const MIN_STEPS: usize = 8;
+/// A step longer than this many median steps (and than [`JUMP_MIN_S`]) breaks the sequence.
+const JUMP_STEPS: f64 = 100.0;
+/// Shortest step that can break the sequence (s): a serial hiccup is not a jump.
+const JUMP_MIN_S: f64 = 1.0;
+
+/// What the clock says of one reading's time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Timed {
+    /// Accepted at this time on the log's clock (the stream's time, shifted after a
+    /// restart), with a note when it starts a new segment.
+    At(f64, Option<String>),
+    /// Rejected, and why.
+    Rejected(String),
+}
+
+/// The stream's clock: accepts the readings' times in order, rejecting one time that breaks
+/// the sequence (compared with the median step) and starting a new segment when the device
+/// restarts its clock. A time that breaks the sequence is held until the next reading says
+/// whether it was a glitch (the next continues from before it) or a new segment (the next
+/// continues from it), so [`Clock::push`] may return the held reading with the new one.
+#[derive(Clone, Debug)]
+pub struct Clock<T> {
+    steps: VecDeque<f64>,
+    /// The last accepted time, on the stream's clock.
+    last: Option<f64>,
+    /// Added to the stream's times since the last restart.
+    offset: f64,
+    pending: Option<(f64, T)>,
+}
+
+impl<T> Default for Clock<T> {
+    fn default() -> Self {
+        Clock {
+            steps: VecDeque::with_capacity(STEPS),
+            last: None,
+            offset: 0.0,
+            pending: None,
+        }
+    }
+}
+
+impl<T> Clock<T> {
+    /// The median of the recent steps (s), None before [`MIN_STEPS`] of them.
+    pub fn median_step(&self) -> Option<f64> {
+        if self.steps.len() < MIN_STEPS {
+            return None;
+        }
+        let mut s: Vec<f64> = self.steps.iter().copied().collect();
+        s.sort_by(f64::total_cmp);
+        Some(s[s.len() / 2])
+    }
+
+    /// True when `b` follows `a` in the rhythm of the stream.
+    fn follows(&self, a: f64, b: f64) -> bool {
+        let limit = self
+            .median_step()
+            .map_or(f64::INFINITY, |m| (JUMP_STEPS * m).max(JUMP_MIN_S));
+        b > a && b - a <= limit
+    }
+
+    fn accept(&mut self, t: f64, item: T, note: Option<String>, out: &mut Vec<(T, Timed)>) {
+        if let Some(last) = self.last
+            && note.is_none()
+        {
+            if self.steps.len() == STEPS {
+                self.steps.pop_front();
+            }
+            self.steps.push_back(t - last);
+        }
+        self.last = Some(t);
+        out.push((item, Timed::At(t + self.offset, note)));
+    }
+
+    /// The reading `item` at stream time `t`: what is decided now (in stream order).
+    pub fn push(&mut self, t: f64, item: T) -> Vec<(T, Timed)> {
+        let mut out = Vec::new();
+        if let Some((tp, held)) = self.pending.take() {
+            let last = self
+                .last
+                .expect("a time is held only after one was accepted");
+            if self.follows(tp, t) {
+                let m = self.median_step().unwrap_or(0.0);
+                let note = if tp < last {
+                    // The log's time goes on one step after the last reading.
+                    self.offset += last + m - tp;
+                    format!(
+                        "the device's time went back from {} to {}: a restart; the log's \
+                         times go on from {}",
+                        shown_number(last),
+                        shown_number(tp),
+                        shown_number(tp + self.offset)
+                    )
+                } else {
+                    format!(
+                        "no reading for {} s (from {} to {})",
+                        shown_number(tp - last),
+                        shown_number(last),
+                        shown_number(tp)
+                    )
+                };
+                self.accept(tp, held, Some(note), &mut out);
+            } else {
+                out.push((
+                    held,
+                    Timed::Rejected(format!(
+                        "time {} breaks the sequence (the readings around it are at {} and {})",
+                        shown_number(tp),
+                        shown_number(last),
+                        shown_number(t)
+                    )),
+                ));
+            }
+        }
+        match self.last {
+            None => self.accept(t, item, None, &mut out),
+            Some(last) if self.follows(last, t) => self.accept(t, item, None, &mut out),
+            Some(_) if self.median_step().is_some() => self.pending = Some((t, item)),
+            Some(last) => out.push((
+                item,
+                Timed::Rejected(format!(
+                    "time {} does not increase (previous sample: {})",
+                    shown_number(t),
+                    shown_number(last)
+                )),
+            )),
+        }
+        out
+    }
+
+    /// The stream ended: a held time has nothing after it to confirm it, and is rejected.
+    pub fn finish(&mut self) -> Option<(T, Timed)> {
+        self.pending.take().map(|(t, item)| {
+            (
+                item,
+                Timed::Rejected(format!(
+                    "time {} breaks the sequence, and no reading came after it",
+                    shown_number(t)
+                )),
+            )
+        })
     }
 }
 
@@ -229,7 +420,6 @@ mod tests {
         assert_eq!(s.t, Some(0.01));
         assert_eq!(s.accel, Vector3::new(1.5, -2.0, 3.0));
         assert_eq!(s.cells, ["1.5", "-2", "3"]);
-        assert!(matches!(p.parse("0.005,1,2,3"), Line::Bad(m) if m.contains("does not increase")));
         assert!(matches!(p.parse("0.02,1,x,3"), Line::Bad(m) if m.contains("'x'")));
         assert!(matches!(p.parse("0.02,1,3"), Line::Bad(m) if m.contains("3 fields")));
     }
@@ -255,5 +445,127 @@ mod tests {
         let mut p = LineParser::new(&names);
         let s = sample(p.parse("9 0.5 1 2 3"));
         assert_eq!((s.t, s.accel.z), (Some(0.5), 3.0));
+    }
+
+    #[test]
+    fn a_banner_is_text_and_the_first_reading_fixes_the_layout() {
+        let mut p = LineParser::new(&[]);
+        for l in [
+            "Adafruit MPU6050 test!",
+            "MPU6050 Found!",
+            "Gyro range set to: +- 500 deg/s",
+        ] {
+            assert_eq!(p.parse(l), Line::Ignored, "{l}");
+        }
+        let s = sample(p.parse("1 2 4100 0.1 0.2 0.3"));
+        assert_eq!(s.accel, Vector3::new(1.0, 2.0, 4100.0));
+        assert_eq!(s.gyro, Some(Vector3::new(0.1, 0.2, 0.3)));
+    }
+
+    #[test]
+    fn headers_use_the_file_readers_aliases_and_a_rejected_one_is_not_guessed() {
+        let mut p = LineParser::new(&[]);
+        assert_eq!(p.parse("gyroX,gyroY,gyroZ,accX,accY,accZ"), Line::Ignored);
+        let s = sample(p.parse("0.1,0.2,0.3,1,2,4100"));
+        assert_eq!(s.accel, Vector3::new(1.0, 2.0, 4100.0));
+        assert_eq!(s.gyro, Some(Vector3::new(0.1, 0.2, 0.3)));
+        assert_eq!(s.cells, ["1", "2", "4100", "0.1", "0.2", "0.3"]);
+        let mut p = LineParser::new(&[]);
+        assert_eq!(p.parse("time,AX,AY,AZ"), Line::Ignored);
+        assert_eq!(sample(p.parse("0.5,1,2,3")).t, Some(0.5));
+        let mut p = LineParser::new(&[]);
+        assert_eq!(p.parse("u,v,w,x,y,z"), Line::Ignored);
+        match p.parse("1,2,3,4,5,6") {
+            Line::Refused(m) => assert!(m.contains("--columns") && m.contains("u,v,w"), "{m}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn control_characters_in_a_bad_cell_are_escaped() {
+        let mut p = LineParser::new(&[]);
+        sample(p.parse("0.1,1,2,3"));
+        match p.parse("0.5,\u{1b}]0;title\u{7},2,3") {
+            Line::Bad(m) => {
+                assert!(!m.chars().any(char::is_control), "{m:?}");
+                assert!(m.contains("\\u{1b}]0;title\\u{7}"), "{m}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn times(clock: &mut Clock<usize>, ts: &[f64]) -> Vec<(usize, Timed)> {
+        let mut out = Vec::new();
+        for (i, &t) in ts.iter().enumerate() {
+            out.extend(clock.push(t, i));
+        }
+        out.extend(clock.finish());
+        out
+    }
+
+    #[test]
+    fn one_glitched_time_is_rejected_alone() {
+        let mut ts: Vec<f64> = (0..40).map(|i| i as f64 * 0.01).collect();
+        ts[20] = 20.0e4; // 0.20 with its decimal point lost
+        let out = times(&mut Clock::default(), &ts);
+        assert_eq!(out.len(), 40);
+        for (i, timed) in &out {
+            match timed {
+                Timed::Rejected(m) => {
+                    assert_eq!(*i, 20);
+                    assert!(m.contains("200000"), "{m}");
+                }
+                Timed::At(t, note) => {
+                    assert_eq!(*t, ts[*i]);
+                    assert!(note.is_none());
+                }
+            }
+        }
+        assert_eq!(
+            out.iter().map(|o| o.0).collect::<Vec<_>>(),
+            (0..40).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn a_restart_starts_a_segment_that_continues_the_log() {
+        let ts: Vec<f64> = (0..30)
+            .map(|i| i as f64 * 0.01)
+            .chain((0..30).map(|i| i as f64 * 0.01))
+            .collect();
+        let out = times(&mut Clock::default(), &ts);
+        let at: Vec<f64> = out
+            .iter()
+            .map(|(_, t)| match t {
+                Timed::At(t, _) => *t,
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(at.len(), 60);
+        // After the restart the log's times go on one step (0.01 s) after 0.29 s.
+        assert!((at[30] - 0.30).abs() < 1e-9, "{}", at[30]);
+        assert!(at.windows(2).all(|w| w[1] > w[0]));
+        assert!(matches!(&out[30].1, Timed::At(_, Some(n)) if n.contains("went back")));
+    }
+
+    #[test]
+    fn a_pause_is_a_gap_not_a_glitch() {
+        let ts: Vec<f64> = (0..20)
+            .map(|i| i as f64 * 0.01)
+            .chain((0..20).map(|i| 10.0 + i as f64 * 0.01))
+            .collect();
+        let out = times(&mut Clock::default(), &ts);
+        assert!(
+            out.iter()
+                .all(|(i, t)| matches!(t, Timed::At(x, _) if *x == ts[*i]))
+        );
+        assert!(matches!(&out[20].1, Timed::At(_, Some(n)) if n.contains("no reading for")));
+    }
+
+    #[test]
+    fn numbers_beyond_a_sane_range_use_exponents() {
+        assert_eq!(shown_number(1e300), "1e300");
+        assert_eq!(shown_number(14.99), "14.99");
+        assert_eq!(shown_number(-2.5e-7), "-2.5e-7");
     }
 }

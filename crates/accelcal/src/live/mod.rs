@@ -6,4 +6,4 @@ pub mod guide;
 pub mod line;
 
 pub use guide::{Event, Guide, GuideOptions};
-pub use line::{Line, LineParser, Sample};
+pub use line::{Clock, Line, LineParser, Sample, Timed};
