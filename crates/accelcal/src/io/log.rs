@@ -587,11 +587,20 @@ mod reading {
         assert_eq!(log.gyro.as_ref().unwrap()[1], Vector3::new(4.0, 5.0, 6.0));
         assert_eq!(log.lines.get(1), 7);
         assert_eq!(pre.skipped, 3);
+        let note = pre.note("l.csv").unwrap();
         assert!(
-            pre.note("l.csv")
-                .unwrap()
-                .contains("line 1: 'Device: MPU6050'")
+            note.contains("skipped 2 lines") && note.contains("line 1: 'Device: MPU6050'"),
+            "{note}"
         );
+        // Comments alone need no --skip-rows, nor lines the user said to skip.
+        let (_, pre) = read("# made by a logger\n1,2,3\n", &LogFormat::default()).unwrap();
+        assert_eq!((pre.skipped, pre.note("l.csv")), (1, None));
+        let told = LogFormat {
+            skip_rows: Some(2),
+            ..LogFormat::default()
+        };
+        let (_, pre) = read("Device: X\nRate: 1\n1,2,3\n", &told).unwrap();
+        assert_eq!(pre.note("l.csv"), None);
         let e = read("ax,ay,az,acc_x\n1,2,3,4\n", &LogFormat::default()).unwrap_err();
         assert!(
             e.to_string().contains("'ax' and 'acc_x' both mean ax"),

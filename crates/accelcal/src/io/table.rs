@@ -254,17 +254,25 @@ pub struct Preamble {
     pub first: Option<(usize, String)>,
     /// The line of the header, when the table has one.
     pub header_line: Option<usize>,
+    /// Of the lines skipped, the comments (`#…`), which need no --skip-rows.
+    pub comments: usize,
+    /// True when --skip-rows said how many lines to skip.
+    pub told: bool,
 }
 
 impl Preamble {
-    /// A sentence for the user about the skipped lines, None when there were none.
+    /// A sentence for the user about the skipped lines other than comments, None when there
+    /// were none or --skip-rows said how many.
     pub fn note(&self, file: &str) -> Option<String> {
+        if self.told {
+            return None;
+        }
         let (line, text) = self.first.as_ref()?;
+        let n = self.skipped - self.comments;
         Some(format!(
-            "{file}: skipped {} line{} before the table (line {line}: '{text}'); use \
+            "{file}: skipped {n} line{} before the table (line {line}: '{text}'); use \
              --skip-rows N to say how many",
-            self.skipped,
-            if self.skipped == 1 { "" } else { "s" }
+            if n == 1 { "" } else { "s" }
         ))
     }
 }
@@ -478,7 +486,10 @@ pub(crate) fn scan(
     let mut buf = Vec::new();
     let mut consumed = 0u64;
     let mut line_no = 0usize;
-    let mut preamble = Preamble::default();
+    let mut preamble = Preamble {
+        told: opts.skip_rows.is_some(),
+        ..Preamble::default()
+    };
     let skip = |preamble: &mut Preamble, line: usize, text: &str| {
         preamble.skipped += 1;
         preamble.first.get_or_insert((line, shown(text)));
@@ -542,7 +553,8 @@ pub(crate) fn scan(
             continue;
         }
         if text.starts_with('#') {
-            skip(&mut preamble, line_no, text);
+            preamble.skipped += 1;
+            preamble.comments += 1;
             continue;
         }
         // A row of numbers starts the table (a headerless one, or the row after a header).
