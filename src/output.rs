@@ -107,6 +107,11 @@ impl Outputs {
         }
     }
 
+    /// True when `path` is one of the outputs.
+    pub fn has(&self, path: &Path) -> bool {
+        self.targets.iter().any(|t| t.path() == path)
+    }
+
     /// Drops the output `path` (added, but the command has nothing to write there), so that
     /// [`Outputs::commit`] takes one content fewer.
     pub fn forget(&mut self, path: &Path) {

@@ -5,7 +5,7 @@ use accelcal::io::log::{LogFormat, find_roles, log_from_table};
 use accelcal::io::{Format, Table, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Options of `accelcal apply`.
 #[derive(clap::Args)]
@@ -63,7 +63,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let name = |c: usize| table.columns[c].clone();
     let mut replaced: Vec<(String, Vec<f64>)> =
         roles.accel.iter().map(|&c| name(c)).zip(accel).collect();
-    match (super::gyro_fit::apply(&a.calibration, &log)?, roles.gyro) {
+    match (gyro_rates(&a.calibration, &log)?, roles.gyro) {
         (Some(w), Some(cols)) => {
             for (axis, &c) in cols.iter().enumerate() {
                 replaced.push((name(c), w.iter().map(|v| v[axis]).collect()));
@@ -175,4 +175,22 @@ fn number(x: f64) -> String {
     } else {
         format!("{x:e}")
     }
+}
+
+/// Calibrated rates (rad/s) of a log's gyroscope columns with the calibration file's
+/// gyroscope: None when either is missing.
+fn gyro_rates(
+    calibration: &Path,
+    log: &accelcal::io::log::Log,
+) -> anyhow::Result<Option<Vec<nalgebra::Vector3<f64>>>> {
+    let (Some(g), Some(raw)) = (
+        accelcal::io::calibration_file::read_gyroscope(calibration)?,
+        &log.gyro,
+    ) else {
+        return Ok(None);
+    };
+    g.model
+        .calibrate(raw)
+        .map(Some)
+        .ok_or_else(|| anyhow::anyhow!("the gyroscope's calibration is singular"))
 }

@@ -5,10 +5,11 @@
 //! [wx wy wz]` with its numbers as sent, anything else as a `# skipped:` comment), so LOG is a
 //! log that `accelcal calibrate` reads. The guide ([`accelcal::live::Guide`]) runs on the
 //! samples' times (from the stream's `t` column or `--rate`), never on the wall clock. When
-//! enough poses are held, LOG is calibrated by `accelcal calibrate` itself (the same
-//! process image, so the same detection, fit, plot and file). When the stream ends, the
-//! device vanishes or the user presses Ctrl-C first, LOG is kept; if the poses held suffice
-//! for the model, they are calibrated, else the message says how to calibrate LOG later.
+//! enough poses are held, LOG is calibrated in this process by the library's pipeline, as
+//! `accelcal calibrate` does it (the same detection, fit, plot and file). When the stream
+//! ends, the device vanishes or the user presses Ctrl-C first, LOG is kept; if the poses held
+//! suffice for the model, they are calibrated, else the message says how to calibrate LOG
+//! later.
 //!
 //! LOG, the calibration and the plots are checked as outputs before the first reading (see
 //! [`crate::output`]): standard input when it is a file is an input, so `record - --log F <
@@ -18,12 +19,13 @@ use super::calibrate::LogOptions;
 use crate::output::{Interrupted, Outputs, on_signal, usage, warn};
 use accelcal::coefficients::Model;
 use accelcal::io::table::shown_number;
+use accelcal::io::write::remove_temporaries_then;
 use accelcal::live::guide::MAX_POSES;
 use accelcal::live::{Clock, Event, Guide, GuideOptions, Line, LineParser, Sample, Timed};
 use accelcal::strategy::direct::G_LOCAL;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicI32, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 /// Options of `accelcal record`.
 #[derive(clap::Args)]
@@ -282,7 +284,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if matches!(source, Source::Stdin) {
         outputs.reading_stdin();
     }
-    for path in [&a.log, &a.out, &plot, &super::gyro_fit::plot_path(&plot)] {
+    for path in [
+        &a.log,
+        &a.out,
+        &plot,
+        &super::plot_intervals::gyro_path(&plot),
+    ] {
         outputs.add(path)?;
     }
     // The port first: a port that cannot be opened leaves no log behind.
@@ -317,19 +324,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.log.display()
         ));
     }
-    // A signal stops the reading (SIGINT: and calibrates what there is, if enough); during
-    // the calibration it ends the child, which removes what it had written.
-    on_signal(|signal| {
-        SIGNAL.store(signal, Ordering::SeqCst);
-        let child = CHILD.load(Ordering::SeqCst);
-        if child != 0 {
-            // SAFETY: signalling our own child by its id; it is reaped by the waiting thread.
-            unsafe {
-                libc::kill(child as libc::pid_t, libc::SIGTERM);
+    // A signal stops the reading (SIGINT: and calibrates what there is, if enough). During
+    // the calibration, which runs in this process, it ends the run as it ends any command
+    // (no output left), saying what is kept.
+    {
+        let (log, later) = (a.log.clone(), later.clone());
+        on_signal(move |signal| {
+            if CALIBRATING.load(Ordering::SeqCst) {
+                remove_temporaries_then(|_| {
+                    crate::output::abandon();
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "accelcal: error: {}",
+                        stopped_calibration(signal, &log, &later)
+                    );
+                    std::process::exit(128 + signal);
+                });
             }
-        }
-        true
-    });
+            SIGNAL.store(signal, Ordering::SeqCst);
+            true
+        });
+    }
     let session = Session {
         parser: LineParser::new(&a.stream.read.columns),
         clock: Clock::default(),
@@ -370,12 +385,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             screen.line(&format!("! {text}"));
         }
     }
-    let signal_name = |s: i32| match s {
-        libc::SIGINT => "Ctrl-C (SIGINT)",
-        libc::SIGTERM => "SIGTERM",
-        libc::SIGHUP => "SIGHUP",
-        _ => "a signal",
-    };
     let enough = poses >= enough_poses(a.model);
     let stop = |screen: &mut Screen, why: String| -> anyhow::Result<()> {
         let message = format!(
@@ -442,28 +451,41 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         // The Ctrl-C that stopped the reading is spent: another one stops the calibration.
         SIGNAL.store(0, Ordering::SeqCst);
     }
-    calibrate(&a, init_s, &plot, &mut screen).map_err(|e| {
-        let signal = SIGNAL.load(Ordering::SeqCst);
-        if signal == 0 {
-            return e;
-        }
-        Interrupted {
-            signal,
-            message: format!(
-                "interrupted by {} during the calibration, which was stopped: no calibration \
-                 written; everything the sensor sent is in {}. Calibrate it with:\n  {later}",
-                signal_name(signal),
-                a.log.display()
-            ),
-        }
-        .into()
-    })
+    CALIBRATING.store(true, Ordering::SeqCst);
+    let signal = SIGNAL.load(Ordering::SeqCst);
+    if signal != 0 {
+        let message = stopped_calibration(signal, &a.log, &later);
+        return Err(Interrupted { signal, message }.into());
+    }
+    let done = calibrate(&a, init_s, &plot, &mut screen);
+    CALIBRATING.store(false, Ordering::SeqCst);
+    done
+}
+
+/// A signal's name for a message.
+fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGINT => "Ctrl-C (SIGINT)",
+        libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    }
+}
+
+/// What a signal during the final calibration leaves, and what to do.
+fn stopped_calibration(signal: i32, log: &Path, later: &str) -> String {
+    format!(
+        "interrupted by {} during the calibration, which was stopped: no calibration written; \
+         everything the sensor sent is in {}. Calibrate it with:\n  {later}",
+        signal_name(signal),
+        log.display()
+    )
 }
 
 /// The signal that stopped the session (0: none yet).
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
-/// The calibration's process while it runs (0: none).
-static CHILD: AtomicU32 = AtomicU32::new(0);
+/// True while the final calibration runs.
+static CALIBRATING: AtomicBool = AtomicBool::new(false);
 
 /// Fewest distinct poses that calibrate: p + 3 of the model asked for, or of scale-bias,
 /// the smallest model `--model auto` fits.
@@ -932,64 +954,51 @@ impl Session {
     }
 }
 
-/// Calibrates the finished log with `accelcal calibrate` (this same program).
+/// Calibrates the finished log with the library's pipeline, as `accelcal calibrate` would.
 fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow::Result<()> {
-    let exe = std::env::current_exe()?;
-    let mut cmd = std::process::Command::new(exe);
-    cmd.arg("calibrate")
-        .arg(&a.log)
-        .arg("--out")
-        .arg(&a.out)
-        .arg("--init-static")
-        .arg(init_s.to_string())
-        .arg("--plot")
-        .arg(plot)
-        .args(["--unit", &a.unit, "--g", &a.g_local.to_string()]);
-    if let Some(m) = a.model {
-        cmd.args(["--model", m.name()]);
-    }
-    if a.force {
-        cmd.arg("--force");
-    }
-    if a.stream.verbose {
-        cmd.arg("--verbose");
-    }
-    if screen.json {
-        cmd.arg("--json");
-    }
-    let child = cmd
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::inherit())
-        .spawn()?;
-    // A signal from now on ends the child (see `run`), which removes what it had written.
-    CHILD.store(child.id(), Ordering::SeqCst);
-    if SIGNAL.load(Ordering::SeqCst) != 0 {
-        // SAFETY: signalling our own child, not yet reaped.
-        unsafe {
-            libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+    use super::calibrate::{Show, finish};
+    use accelcal::pipeline::{ModelChoice, Options, Source};
+    let mut options = Options::new(Source::Files(vec![a.log.clone()]));
+    options.init_static_s = Some(init_s);
+    options.units = accelcal::calibration::Units {
+        output_unit: a.unit.clone(),
+        g_local: a.g_local,
+    };
+    options.model = a.model.map_or(ModelChoice::Auto, ModelChoice::Fixed);
+    let show = Show {
+        out: &a.out,
+        plot: Some(plot),
+        verbose: a.stream.verbose,
+        json: false,
+        // A closed standard output would make the summary's println! end the run.
+        summary: !screen.json && screen.closed.is_none(),
+    };
+    let written = (|| {
+        let mut outputs = crate::output::Outputs::new(a.force, &[a.log.as_path()]);
+        outputs.add(&a.out)?;
+        outputs.add(plot)?;
+        outputs.add(&super::plot_intervals::gyro_path(plot))?;
+        let outcome = super::calibrate::calibrate(&options)?;
+        finish(&outcome, outputs, &show)
+    })();
+    let text = match written {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("accelcal: error: {e:#}");
+            anyhow::bail!(
+                "calibrating {} failed (see above); the log is kept: record more poses, or \
+                 calibrate it with other options",
+                a.log.display()
+            );
         }
-    }
-    let output = child.wait_with_output();
-    CHILD.store(0, Ordering::SeqCst);
-    let output = output?;
-    if SIGNAL.load(Ordering::SeqCst) != 0 {
-        anyhow::bail!("interrupted");
-    }
-    if !output.status.success() {
-        anyhow::bail!(
-            "calibrating {} failed (see above); the log is kept: record more poses, or \
-             calibrate it with other options",
-            a.log.display()
-        );
-    }
+    };
     if screen.json {
-        let calibration: serde_json::Value = serde_json::from_slice(&output.stdout)?;
+        let calibration: serde_json::Value = serde_json::from_str(&text)?;
         screen.json(&serde_json::json!({
             "event": "calibrated", "out": a.out.display().to_string(),
             "plot": plot.display().to_string(), "calibration": calibration,
         }));
     } else {
-        screen.write(&String::from_utf8_lossy(&output.stdout));
         screen.line(&format!(
             "calibration written to {}, its plot to {}",
             a.out.display(),
