@@ -40,8 +40,8 @@ pub const MAX_QUADRATIC_RATIO: f64 = 0.1;
 /// Longest unit name accepted.
 pub const MAX_UNIT_CHARS: usize = 32;
 
-/// Checks the name of a sensor's unit (`count`, `m/s^2`, `m/s²`, `deg/s`, `µg`): letters,
-/// digits, `/` and `^` only, at most [`MAX_UNIT_CHARS`]. A unit is pasted into exports (a C
+/// Checks the name of a sensor's unit (`count`, `m/s^2`, `m/s²`, `deg/s`, `µg`, a count's
+/// size like `0.0175deg/s`): letters, digits, `/`, `^` and `.` only, at most [`MAX_UNIT_CHARS`]. A unit is pasted into exports (a C
 /// header, a YAML file), so it must not be able to carry code, a comment or a new key. The
 /// message completes "--unit …" or "field 'output_unit' …".
 pub fn check_unit(unit: &str) -> std::result::Result<(), String> {
@@ -54,12 +54,12 @@ pub fn check_unit(unit: &str) -> std::result::Result<(), String> {
     }
     match unit
         .chars()
-        .find(|&c| !(c.is_alphanumeric() || c == '/' || c == '^'))
+        .find(|&c| !(c.is_alphanumeric() || "/^.".contains(c)))
     {
         None => Ok(()),
         Some(c) => Err(format!(
-            "'{}' has the character '{}': a unit is letters, digits, '/' and '^' (e.g. count, \
-             m/s^2, deg/s, µg)",
+            "'{}' has the character '{}': a unit is letters, digits, '/', '^' and '.' (e.g. \
+             count, m/s^2, deg/s, µg, 0.0175deg/s)",
             crate::io::table::shown(unit),
             c.escape_debug()
         )),
@@ -390,7 +390,7 @@ mod tests {
 
     #[test]
     fn units_are_letters_digits_slash_and_caret() {
-        for ok in ["count", "m/s^2", "m/s²", "deg/s", "µg", "LSB", "rad/s", "g"] {
+        for ok in ["count", "m/s^2", "m/s²", "deg/s", "µg", "LSB", "rad/s", "g", "0.0175deg/s"] {
             assert_eq!(check_unit(ok), Ok(()), "{ok}");
         }
         for bad in [
