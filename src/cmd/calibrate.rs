@@ -28,6 +28,11 @@ pub struct Args {
     #[arg(long, value_parser = PossibleValuesParser::new(["log", "positions", "poses"])
         .try_map(|s| s.parse::<InputKind>()))]
     input: Option<InputKind>,
+    /// With --input poses: the known orientation of each file, in order (+x,-x,+y,…: the axis
+    /// that points up), for the turntable method. Default: from the file names when every one
+    /// says it (x_up, z_down, +x, xp, xn, …).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    orientations: Vec<String>,
     /// The coefficients to fit: auto (default), gauge12, gauge9, scale-bias, paper15 or
     /// linear12.
     #[arg(long)]
@@ -80,9 +85,10 @@ pub struct GyroArgs {
     /// `t wx wy wz`, or the columns given by --columns).
     #[arg(long = "gyro-log")]
     gyro_log: Option<PathBuf>,
-    /// The gyroscope's raw unit: rad/s and deg/s give the start scale; any other name (count,
-    /// LSB, …) is recorded and the scale is searched for.
-    #[arg(long = "gyro-unit", default_value = "rad/s")]
+    /// The gyroscope's raw unit: auto (from the scale the turns give: rad/s, deg/s or count,
+    /// printed), rad/s, deg/s, a count's size (0.0175deg/s, 17.5mdps), or any name (count, …);
+    /// a named unit is checked against the fitted scale (docs/gyro.md).
+    #[arg(long = "gyro-unit", default_value = "auto")]
     gyro_unit: String,
 }
 
@@ -95,6 +101,8 @@ impl Args {
             read: self.log.log_format(),
             sections: self.log.sections.clone(),
             init_static_s: self.log.init_static,
+            min_rest_s: self.log.min_rest,
+            orientations: self.orientations.clone(),
             units: Units {
                 output_unit: self.unit.clone(),
                 g_local: self.g_local,

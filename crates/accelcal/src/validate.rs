@@ -390,7 +390,17 @@ mod tests {
 
     #[test]
     fn units_are_letters_digits_slash_and_caret() {
-        for ok in ["count", "m/s^2", "m/s²", "deg/s", "µg", "LSB", "rad/s", "g", "0.0175deg/s"] {
+        for ok in [
+            "count",
+            "m/s^2",
+            "m/s²",
+            "deg/s",
+            "µg",
+            "LSB",
+            "rad/s",
+            "g",
+            "0.0175deg/s",
+        ] {
             assert_eq!(check_unit(ok), Ok(()), "{ok}");
         }
         for bad in [

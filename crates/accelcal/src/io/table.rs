@@ -258,6 +258,8 @@ pub struct Preamble {
     pub comments: usize,
     /// True when --skip-rows said how many lines to skip.
     pub told: bool,
+    /// What was read from a binary log (ULog, bag, MCAP), instead of a table.
+    pub source: Option<super::read::Source>,
 }
 
 impl Preamble {

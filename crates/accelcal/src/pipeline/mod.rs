@@ -34,8 +34,10 @@
 //! # Ok::<(), accelcal::Error>(())
 //! ```
 
+mod gyro;
 pub mod input;
 
+pub use gyro::{GOOD_AFTER_DEG, MAX_AFTER_DEG, MIN_GAIN, judge};
 pub use input::InputKind;
 
 use crate::calibration::{Calibration, Units};
@@ -172,7 +174,8 @@ pub struct GyroSettings {
     pub enabled: bool,
     /// A second file with the gyroscope and the same timestamps (imu_tk's layout).
     pub log: Option<PathBuf>,
-    /// The gyroscope's raw unit (rad/s, deg/s, count, …).
+    /// The gyroscope's raw unit: `auto` (from the data), rad/s, deg/s, a count's size such as
+    /// `0.0175deg/s`, or any name (count, LSB, …); see [`crate::gyro::unit::GyroUnit`].
     pub unit: String,
 }
 
@@ -181,7 +184,7 @@ impl Default for GyroSettings {
         GyroSettings {
             enabled: true,
             log: None,
-            unit: GyroOptions::default().unit,
+            unit: "auto".into(),
         }
     }
 }
@@ -201,6 +204,12 @@ pub struct Options {
     /// Length of a log's initial rest whose noise is the detector's reference (s); None: the
     /// quietest part of the log.
     pub init_static_s: Option<f64>,
+    /// The shortest rest the detector looks for (s); None: 0.25 s, and only when the 1 s
+    /// window finds too few orientations ([`DetectOptions::min_rest_s`]).
+    pub min_rest_s: Option<f64>,
+    /// With one-pose files: the known orientation of each (`+x`, `-z`, `x_up`, …), in order;
+    /// empty: from the file names when every one says it ([`crate::io::poses`]).
+    pub orientations: Vec<String>,
     /// The raw unit and local gravity.
     pub units: Units,
     /// The coefficients to fit.
@@ -225,6 +234,8 @@ impl Options {
             read: LogFormat::default(),
             sections: None,
             init_static_s: None,
+            min_rest_s: None,
+            orientations: Vec::new(),
             units: Units::default(),
             model: ModelChoice::Auto,
             method: None,
@@ -242,6 +253,8 @@ impl Options {
             Some("--rate")
         } else if self.init_static_s.is_some() {
             Some("--init-static")
+        } else if self.min_rest_s.is_some() {
+            Some("--min-rest")
         } else if self.read.format == Some(crate::io::Format::Text) {
             Some("--format text")
         } else {
@@ -433,13 +446,17 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
             if let Some(note) = preamble.note(&log.file) {
                 say.warn(note);
             }
+            if let Some(source) = preamble.source {
+                say.note(format!("read {}", source.said));
+            }
             log_calibration(o, with_gyro(log, o)?, say)?
         }
         (Source::Files(inputs), InputKind::Log, Some(column)) => {
             sections(o, &inputs[0], column, say)?
         }
         (Source::Files(inputs), InputKind::Poses, _) => {
-            let (cal, m) = fit_positions(o, &input::poses(inputs, &o.read, say)?, "poses", say)?;
+            let poses = input::poses(inputs, &o.read, &o.orientations, say)?;
+            let (cal, m) = fit_positions(o, &poses, "poses", say)?;
             (cal, None, m, None)
         }
         (Source::Files(inputs), InputKind::Positions, _) => {
@@ -496,6 +513,18 @@ fn check_options(o: &Options) -> Result<()> {
             "--init-static must be a positive number of seconds, not {s}"
         )));
     }
+    if let Some(s) = o.min_rest_s
+        && !(s > 0.0 && s.is_finite())
+    {
+        return Err(Error::Data(format!(
+            "--min-rest must be a positive number of seconds, not {s}"
+        )));
+    }
+    if !o.orientations.is_empty() && o.input != Some(InputKind::Poses) {
+        return Err(Error::Data(
+            "--orientations names the pose of each file of --input poses".into(),
+        ));
+    }
     Ok(())
 }
 
@@ -545,8 +574,7 @@ fn fit_positions(
                 // Sections come from a log: K2 is not identifiable from a handful of poses.
                 None if what == "sections" => Model::Gauge9,
                 None => {
-                    let (model, warning) =
-                        crate::solve::auto_positions_model(positions.len(), what)?;
+                    let (model, warning) = crate::strategy::direct::auto_model(positions, what)?;
                     if let Some(w) = warning {
                         say.warn(w);
                     }
@@ -599,11 +627,8 @@ fn checked(outcome: FitOutcome, say: &mut Messages) -> Result<Calibration> {
             "the fit gave an implausible calibration, not written: {field} {why}"
         ))
     })?;
-    if !cal.not_identifiable.is_empty() {
-        say.warn(format!(
-            "not identifiable from this data (1σ larger than the value): {}",
-            cal.not_identifiable_names().join(", ")
-        ));
+    if let Some(w) = cal.not_identifiable_warning() {
+        say.warn(w);
     }
     Ok(cal)
 }
@@ -634,12 +659,11 @@ fn sections(
         return Ok((cal, None, method, None));
     }
     let inv = Inverse::new(&cal.coefficients)?;
-    let out = calibrate_ferraris(&log, &labels, &inv, &o.gyro.unit, TurnAxes::Accelerometer)
-        .map_err(with_hint)?;
-    for w in &out.warnings {
-        say.warn(w.clone());
-    }
-    Ok((cal, Some(out), method, None))
+    let out = match calibrate_ferraris(&log, &labels, &inv, &o.gyro.unit, TurnAxes::Accelerometer) {
+        Ok(out) => gyro::checked(out, &o.gyro, say),
+        Err(e) => gyro::failed(e, say),
+    };
+    Ok((cal, out, method, None))
 }
 
 /// A raw log: detection, the automatic threshold and the weighted LM fit, then the
@@ -652,10 +676,19 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
                 .into(),
         ));
     }
-    let opts = DetectOptions {
+    // A slow turn during a pause fails the gyroscope's stillness test, but it costs the
+    // accelerometer nothing unless gravity's direction moves by more than the accelerometer
+    // resolves, which its own moving-mean test judges: its rests are found without the
+    // gyroscope's test, and only the gyroscope's fit leaves out the rests that fail it.
+    let mut opts = DetectOptions {
         init_static_s: o.init_static_s,
+        min_rest_s: o.min_rest_s,
         ..DetectOptions::default()
     };
+    let gyro_test = opts.stillness.clone();
+    if log.gyro.is_some() {
+        opts.stillness.gyro_k = f64::INFINITY;
+    }
     let fixed = Coefficients([0.0; COUNT]);
     let got = match o.model.fixed() {
         Some(model) => calibrate_log(&log, &opts, model, &fixed, &o.units)?,
@@ -670,21 +703,55 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
     };
     let cal = checked(fit, say)?;
     let detection = detection(&got, &cal, &o.units)?;
+    let opts_detect = opts;
     let gyro = match log.gyro {
         Some(_) => {
             let opts = GyroOptions {
                 unit: o.gyro.unit.clone(),
                 ..GyroOptions::default()
             };
-            let out = calibrate_gyro_after(&log, &got, cal.model, &opts).map_err(with_hint)?;
-            for w in &out.warnings {
-                say.warn(w.clone());
+            let still = gyro_rests(&log, &got, &opts_detect, &gyro_test, say)?;
+            match calibrate_gyro_after(&log, &still, cal.model, &opts) {
+                Ok(out) => gyro::checked(out, &o.gyro, say),
+                Err(e) => gyro::failed(e, say),
             }
-            Some(out)
         }
         None => None,
     };
     Ok((cal, gyro, Method::Lm, Some(detection)))
+}
+
+/// The accelerometer's calibration `got` with only the rests that also pass the gyroscope's
+/// stillness test `test`, for the gyroscope's fit (a turn inside a "rest" would be taken for
+/// bias).
+fn gyro_rests(
+    log: &Log,
+    got: &LogCalibration,
+    detect: &DetectOptions,
+    test: &crate::detect::stillness::StillnessOptions,
+    say: &mut Messages,
+) -> Result<LogCalibration> {
+    use crate::detect::stillness::check_static_at;
+    let detector = crate::detect::Detector::new(log, detect)?;
+    let mut kept = Vec::with_capacity(got.intervals.len());
+    for iv in &got.intervals {
+        if check_static_at(log, iv.start..iv.end, detector.rest(), test)?.is_ok() {
+            kept.push(*iv);
+        }
+    }
+    let dropped = got.intervals.len() - kept.len();
+    if dropped > 0 {
+        say.note(format!(
+            "{dropped} of the accelerometer's {} rests fail the gyroscope's stillness test \
+             (a slow turn the accelerometer does not see): the gyroscope's fit uses the other {}",
+            got.intervals.len(),
+            kept.len()
+        ));
+    }
+    Ok(LogCalibration {
+        intervals: kept,
+        ..got.clone()
+    })
 }
 
 /// What the detector found, with |a| − g before and after calibration.
@@ -727,28 +794,19 @@ pub fn is_ms2(unit: &str) -> bool {
 }
 
 /// |N|·g/K̄ − g (m/s²) of raw readings "before calibration": the raw norm itself when the unit
-/// is m/s², else scaled by the mean of the data-derived scale factors.
+/// is m/s², else scaled by the nominal scale K̄, the median |N| (1 g).
 fn raw_norm_errors(readings: &[nalgebra::Vector3<f64>], units: &Units) -> Result<Vec<f64>> {
+    // In another unit only the nominal scale is known before the fit: a per-axis scale from
+    // the extremes would be wrong for poses that miss an axis.
     let scale = if is_ms2(&units.output_unit) {
         units.g_local
     } else {
-        let start = crate::solve::data_start(readings, &Coefficients([0.0; COUNT]))?;
-        start.k().mean()
+        let mut norms: Vec<f64> = readings.iter().map(|n| n.norm()).collect();
+        norms.sort_by(f64::total_cmp);
+        norms.get(norms.len() / 2).copied().unwrap_or(f64::NAN)
     };
     Ok(readings
         .iter()
         .map(|n| (n.norm() / scale - 1.0) * units.g_local)
         .collect())
-}
-
-/// What to do when the gyroscope's part fails, in front of its error (of the same kind).
-const GYRO_HINT: &str =
-    "gyroscope calibration (give --no-gyro to calibrate the accelerometer alone)";
-
-fn with_hint(e: Error) -> Error {
-    match e {
-        Error::Data(m) => Error::Data(format!("{GYRO_HINT}: {m}")),
-        e if e.is_bad_input() => Error::Data(format!("{GYRO_HINT}: {e}")),
-        e => Error::Refused(format!("{GYRO_HINT}: {e}")),
-    }
 }
