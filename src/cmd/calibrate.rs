@@ -127,7 +127,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let show = Show {
         out: &a.out,
         plot: a.log.plot.as_deref(),
-        force: a.force,
         verbose: a.log.verbose,
         json: a.json,
         summary: !outputs.uses_stdout(),
@@ -157,8 +156,6 @@ pub(crate) struct Show<'a> {
     pub out: &'a Path,
     /// The plot of a raw log's intervals, and beside it the gyroscope's.
     pub plot: Option<&'a Path>,
-    /// Replace the gyroscope's plot if it exists.
-    pub force: bool,
     /// One line per static interval on stderr.
     pub verbose: bool,
     /// Print the calibration's JSON on stdout …
@@ -168,7 +165,7 @@ pub(crate) struct Show<'a> {
 }
 
 /// Writes the calibration file (and the plots) of `o` and shows it; returns the file's text.
-pub(crate) fn finish(o: &Outcome, outputs: Outputs, show: &Show) -> anyhow::Result<String> {
+pub(crate) fn finish(o: &Outcome, mut outputs: Outputs, show: &Show) -> anyhow::Result<String> {
     if let (true, Some(d)) = (show.verbose, &o.detection) {
         print_intervals(d);
     }
@@ -177,9 +174,24 @@ pub(crate) fn finish(o: &Outcome, outputs: Outputs, show: &Show) -> anyhow::Resu
     if let (Some(_), Some(d)) = (show.plot, &o.detection) {
         contents.push(plot_intervals::render(d, o.calibration.g_local)?);
     }
+    // The gyroscope's plot, checked with the other outputs when a plot was asked for.
+    let gyro_plot = show
+        .plot
+        .map(plot_intervals::gyro_path)
+        .filter(|p| outputs.has(p));
+    let mut gyro_written = false;
+    if let Some(p) = &gyro_plot {
+        match plot_intervals::gyro(&o.gyroscope)? {
+            Some(svg) => {
+                contents.push(svg);
+                gyro_written = true;
+            }
+            None => outputs.forget(p),
+        }
+    }
     outputs.commit(&contents)?;
-    if let Some(plot) = show.plot {
-        plot_intervals::gyro(&o.gyroscope, plot, show.force)?;
+    if let (true, Some(p)) = (gyro_written, &gyro_plot) {
+        eprintln!("accelcal: gyroscope plot written to {}", p.display());
     }
     if show.json {
         print!("{text}");
@@ -200,11 +212,21 @@ fn check_arguments(a: &Args) -> anyhow::Result<Outputs> {
     if a.json && a.out.as_os_str() == "-" {
         return usage("--out - already prints the calibration on standard output: drop --json");
     }
-    let inputs: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    if let Err(e) = accelcal::validate::check_unit(&a.unit) {
+        return usage(format!("--unit {e}"));
+    }
+    if let Err(e) = accelcal::validate::check_unit(&a.gyro.gyro_unit) {
+        return usage(format!("--gyro-unit {e}"));
+    }
+    let mut inputs: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
+    inputs.extend(a.gyro.gyro_log.as_deref());
     let mut outputs = Outputs::new(a.force, &inputs);
     outputs.add(&a.out)?;
     if let Some(plot) = &a.log.plot {
         outputs.add(plot)?;
+        if !a.gyro.no_gyro {
+            outputs.add(&plot_intervals::gyro_path(plot))?;
+        }
     }
     Ok(outputs)
 }

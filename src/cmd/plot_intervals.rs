@@ -2,11 +2,10 @@
 //! calibration, and beside it the gyroscope's direction error per pair of rests, drawn with the
 //! shared chart code.
 
-use crate::output::write_file;
 use crate::plot::{Chart, Mark, Series, render_svg};
 use accelcal::gyro::GyroOutcome;
 use accelcal::pipeline::Detection;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The SVG of |a| − g (m/s²) per interval, before and after, against the interval's mid time.
 pub fn render(d: &Detection, g_local: f64) -> anyhow::Result<String> {
@@ -44,10 +43,18 @@ fn with_loto(mut series: Vec<Series>, o: &GyroOutcome, mid: &[f64]) -> Vec<Serie
     series
 }
 
-/// Writes the per-pair direction error before and after calibration beside `plot`
-/// (`NAME.svg` → `NAME-gyro.svg`).
-pub fn gyro(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Result<()> {
-    let Some(o) = out else { return Ok(()) };
+/// The path of the gyroscope's plot beside `plot`: `NAME.svg` → `NAME-gyro.svg`.
+pub fn gyro_path(plot: &Path) -> PathBuf {
+    let stem = plot
+        .file_stem()
+        .map_or("plot".into(), |s| s.to_string_lossy());
+    plot.with_file_name(format!("{stem}-gyro.svg"))
+}
+
+/// The SVG of the per-pair direction error before and after calibration, written at
+/// [`gyro_path`] beside the intervals' plot; None without a gyroscope.
+pub fn gyro(out: &Option<GyroOutcome>) -> anyhow::Result<Option<String>> {
+    let Some(o) = out else { return Ok(None) };
     let mid: Vec<f64> = o.pairs.iter().map(|p| 0.5 * (p.t_from + p.t_to)).collect();
     let before: Vec<f64> = o.pairs.iter().map(|p| p.before_deg).collect();
     let after: Vec<f64> = o.pairs.iter().map(|p| p.after_deg).collect();
@@ -67,11 +74,5 @@ pub fn gyro(out: &Option<GyroOutcome>, plot: &Path, force: bool) -> anyhow::Resu
         log_y: true,
         markers: Vec::new(),
     })?;
-    let stem = plot
-        .file_stem()
-        .map_or("plot".into(), |s| s.to_string_lossy());
-    let path = plot.with_file_name(format!("{stem}-gyro.svg"));
-    write_file(&path, &svg, force)?;
-    eprintln!("accelcal: gyroscope plot written to {}", path.display());
-    Ok(())
+    Ok(Some(svg))
 }

@@ -311,17 +311,18 @@ impl Rows for LogRows<'_> {
         self.roles.is_some()
     }
 
-    fn reserve(&mut self, rows: usize) {
+    fn reserve(&mut self, rows: usize) -> std::result::Result<(), ()> {
         let Some(roles) = &self.roles else {
-            return;
+            return Ok(());
         };
         if roles.t.is_some() {
-            self.t.reserve(rows);
+            self.t.try_reserve(rows).map_err(|_| ())?;
         }
-        self.accel.reserve(rows);
+        self.accel.try_reserve(rows).map_err(|_| ())?;
         if roles.gyro.is_some() {
-            self.gyro.reserve(rows);
+            self.gyro.try_reserve(rows).map_err(|_| ())?;
         }
+        Ok(())
     }
 
     fn numbers(&mut self, line: usize, values: &[f64]) {
@@ -608,11 +609,20 @@ mod reading {
         assert_eq!(log.gyro.as_ref().unwrap()[1], Vector3::new(4.0, 5.0, 6.0));
         assert_eq!(log.lines.get(1), 7);
         assert_eq!(pre.skipped, 3);
+        let note = pre.note("l.csv").unwrap();
         assert!(
-            pre.note("l.csv")
-                .unwrap()
-                .contains("line 1: 'Device: MPU6050'")
+            note.contains("skipped 2 lines") && note.contains("line 1: 'Device: MPU6050'"),
+            "{note}"
         );
+        // Comments alone need no --skip-rows, nor lines the user said to skip.
+        let (_, pre) = read("# made by a logger\n1,2,3\n", &LogFormat::default()).unwrap();
+        assert_eq!((pre.skipped, pre.note("l.csv")), (1, None));
+        let told = LogFormat {
+            skip_rows: Some(2),
+            ..LogFormat::default()
+        };
+        let (_, pre) = read("Device: X\nRate: 1\n1,2,3\n", &told).unwrap();
+        assert_eq!(pre.note("l.csv"), None);
         let e = read("ax,ay,az,acc_x\n1,2,3,4\n", &LogFormat::default()).unwrap_err();
         assert!(
             e.to_string().contains("'ax' and 'acc_x' both mean ax"),

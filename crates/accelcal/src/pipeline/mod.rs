@@ -484,6 +484,10 @@ fn check_options(o: &Options) -> Result<()> {
     if let Err(e) = crate::validate::check_g_local(o.units.g_local) {
         return Err(Error::Data(format!("--g {e}")));
     }
+    // A unit is pasted into exports: only a safe set of characters (issue 22).
+    if let Err(e) = crate::validate::check_unit(&o.units.output_unit) {
+        return Err(Error::Data(format!("--unit {e}")));
+    }
     if let Some(runs) = o.runs
         && !(1..=MAX_RUNS).contains(&runs)
     {
