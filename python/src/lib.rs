@@ -134,6 +134,7 @@ fn log_of(
         accel: acc,
         gyro,
         lines,
+        notes: Vec::new(),
     })
 }
 

@@ -18,7 +18,7 @@ pub struct Args {
     #[arg(long, default_value = "auto")]
     format: Format,
     /// Names for INPUT's columns in order (`-` skips one), e.g. t,ax,ay,az.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     columns: Vec<String>,
     /// Sampling rate in Hz of a log without a time column (then t is written from it).
     #[arg(long)]

@@ -325,9 +325,10 @@ pub struct LogReadOptions {
     #[arg(long)]
     pub(crate) format: Option<accelcal::io::Format>,
     /// Names for the log's columns in order (`-` skips one), e.g. t,ax,ay,az,wx,wy,wz.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub(crate) columns: Vec<String>,
-    /// Sampling rate in Hz, for a log without a time column.
+    /// Sampling rate in Hz (1 to 100 000): for a log without a time column, or to replace
+    /// one (the samples are then taken as evenly spaced).
     #[arg(long)]
     pub(crate) rate: Option<f64>,
     /// Lines to skip before the table (header or first row); default: any lines of metadata
@@ -455,6 +456,7 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
     if let Some(note) = preamble.note(&log.file) {
         warn(&note);
     }
+    log.notes.iter().for_each(|n| warn(n));
     let log = super::gyro_fit::with_gyro_log(log, &a.gyro, &a.log.log_format())?;
     let units = Units {
         output_unit: a.unit.clone(),

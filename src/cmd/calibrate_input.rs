@@ -124,6 +124,7 @@ pub fn poses(inputs: &[PathBuf], how: &LogFormat) -> anyhow::Result<Positions> {
         if let Some(note) = preamble.note(&log.file) {
             crate::output::warn(&note);
         }
+        log.notes.iter().for_each(|n| crate::output::warn(n));
         if log.len() < 2 {
             return Err(accelcal::Error::File {
                 file: log.file.clone(),

@@ -39,6 +39,7 @@ pub fn with_gyro_log(mut log: Log, g: &GyroArgs, how: &LogFormat) -> anyhow::Res
         return Ok(log);
     };
     let other = read_log(path, how)?;
+    other.notes.iter().for_each(|n| crate::output::warn(n));
     let file = path.display().to_string();
     if other.len() != log.len() {
         return Err(accelcal::Error::File {

@@ -4,7 +4,7 @@
 
 use super::calibrate::LogReadOptions;
 use crate::output::{Outputs, usage, warn};
-use accelcal::io::log::read_log;
+use accelcal::io::log::read_sensor_log;
 use accelcal::io::read_calibration;
 use accelcal::noise::Estimate;
 use accelcal::noise::report::{
@@ -15,7 +15,8 @@ use std::path::PathBuf;
 /// Options of `accelcal noise`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A static log (the layouts of `calibrate`: headerless text, or CSV with a t column).
+    /// A static log (the layouts of `calibrate`: headerless text, or CSV with a t column) of
+    /// an accelerometer, a gyroscope (wx, wy, wz alone) or both.
     input: PathBuf,
     /// A calibration file: the accelerometer columns are raw readings, calibrated with it
     /// first (the gyroscope columns still need --gyro-unit).
@@ -53,7 +54,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(plot) = &a.plot {
         outputs.add(plot)?;
     }
+    let (log, preamble) = read_sensor_log(&a.input, &a.log.log_format())?;
+    if let Some(note) = preamble.note(&log.file) {
+        warn(&note);
+    }
+    log.notes.iter().for_each(|n| warn(n));
     let accel_scale = match (&a.cal, a.unit.as_deref()) {
+        _ if log.accel.is_empty() => {
+            if a.cal.is_some() || a.unit.is_some() {
+                return usage(format!(
+                    "{} has no accelerometer columns: --unit and --cal are for them",
+                    log.file
+                ));
+            }
+            None
+        }
         (Some(_), Some(_)) => {
             return usage("--unit is for a log in SI units; with --cal the readings are raw");
         }
@@ -69,7 +84,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     };
-    let log = read_log(&a.input, &a.log.log_format())?;
     let gyro_scale = match (&log.gyro, a.gyro_unit.as_deref()) {
         (None, _) => None,
         (Some(_), Some(u)) => match gyro_unit_scale(u) {

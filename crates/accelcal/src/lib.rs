@@ -14,6 +14,7 @@ pub mod io;
 pub mod live;
 pub mod model;
 pub mod noise;
+pub mod plausible;
 pub mod positions;
 pub mod residual;
 pub mod schedule;

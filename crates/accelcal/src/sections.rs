@@ -107,6 +107,7 @@ mod tests {
             accel,
             gyro: None,
             lines: (2..=5).collect(),
+            notes: Vec::new(),
         };
         let p = positions_from_sections(&log, &["x_p", "x_p", "x_rot", "z_a"], 1).unwrap();
         assert_eq!(p.len(), 2);

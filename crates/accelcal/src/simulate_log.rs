@@ -192,6 +192,7 @@ fn simulate(
             accel,
             gyro: spec.gyro_noise.map(|_| gyro),
             lines,
+            notes: Vec::new(),
         },
         intervals,
         orientations,

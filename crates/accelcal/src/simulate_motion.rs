@@ -86,6 +86,7 @@ pub fn simulate_motion(
         accel,
         gyro: Some(gyro),
         lines: LineNumbers::consecutive(1, n),
+        notes: Vec::new(),
     }
 }
 

@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use std::path::Path;
 
+pub use super::clock::median_step;
 pub use super::table::Format;
 
 /// How to read a log: the layout, the column names and the sampling rate when the log has no
@@ -31,7 +32,8 @@ pub struct LogFormat {
     /// Names for the columns in order; `-` skips one. Empty: the header's names, or the
     /// defaults for the width of a headerless file.
     pub columns: Vec<String>,
-    /// Sampling rate (Hz) when there is no time column.
+    /// Sampling rate (Hz): the samples are evenly spaced at it, whether or not the log has a
+    /// time column.
     pub rate: Option<f64>,
     /// Lines to skip before the table; None finds the table after any metadata lines.
     pub skip_rows: Option<usize>,
@@ -57,23 +59,27 @@ pub struct Log {
     pub t: Option<Vec<f64>>,
     /// True when the times come from a time column (false when they come from `--rate`).
     pub timed: bool,
-    /// Raw accelerometer readings N (sensor units).
+    /// Raw accelerometer readings N (sensor units); empty only in a gyroscope-only log, which
+    /// [`read_sensor_log`] alone reads.
     pub accel: Vec<Vector3<f64>>,
     /// Raw gyroscope readings (any unit), when the log has `wx, wy, wz`.
     pub gyro: Option<Vec<Vector3<f64>>>,
     /// The line in the file of each sample, for messages (`lines.get(j)`).
     pub lines: LineNumbers,
+    /// What the reader did to the clock that the user should be told (a time column in ms
+    /// converted, bursty stamps re-timed, a time column replaced by `--rate`).
+    pub notes: Vec<String>,
 }
 
 impl Log {
     /// Number of samples.
     pub fn len(&self) -> usize {
-        self.accel.len()
+        self.accel.len().max(self.gyro.as_ref().map_or(0, Vec::len))
     }
 
     /// True when the log has no samples.
     pub fn is_empty(&self) -> bool {
-        self.accel.is_empty()
+        self.len() == 0
     }
 
     /// The sample times (s), or an error telling the user how to give them.
@@ -180,8 +186,8 @@ pub fn default_columns(width: usize) -> Option<&'static [&'static str]> {
 pub struct Roles {
     /// The time column.
     pub t: Option<usize>,
-    /// The accelerometer columns x, y, z.
-    pub accel: [usize; 3],
+    /// The accelerometer columns x, y, z (None only in a gyroscope-only log).
+    pub accel: Option<[usize; 3]>,
     /// The gyroscope columns x, y, z.
     pub gyro: Option<[usize; 3]>,
 }
@@ -226,8 +232,9 @@ pub fn name_columns(
     Ok(())
 }
 
-/// Finds the time, accelerometer and gyroscope columns among `columns` (named already).
-pub fn find_roles(file: &str, columns: &[String]) -> Result<Roles> {
+/// Finds the time, accelerometer and gyroscope columns among `columns` (named already); the
+/// accelerometer's may be missing when the gyroscope's are there and `gyro_only` allows it.
+pub fn find_roles(file: &str, columns: &[String], gyro_only: bool) -> Result<Roles> {
     let group = |names: [&[&str]; 3]| -> Result<Option<[usize; 3]>> {
         let found = [
             find_in(file, columns, names[0])?,
@@ -254,18 +261,27 @@ pub fn find_roles(file: &str, columns: &[String]) -> Result<Roles> {
             }),
         }
     };
-    let accel = group(ACCEL_NAMES)?.ok_or_else(|| Error::File {
-        file: file.to_string(),
-        message: format!(
-            "a log needs the accelerometer columns ax, ay, az (or acc_x, accel_x, …; name them \
-             with --columns); the file has {}",
-            listed(columns)
-        ),
-    })?;
+    let accel = group(ACCEL_NAMES)?;
+    let gyro = group(GYRO_NAMES)?;
+    if accel.is_none() && !(gyro_only && gyro.is_some()) {
+        return Err(Error::File {
+            file: file.to_string(),
+            message: format!(
+                "a log needs the accelerometer columns ax, ay, az (or acc_x, accel_x, …{}; name \
+                 them with --columns); the file has {}",
+                if gyro_only {
+                    ", or the gyroscope's wx, wy, wz"
+                } else {
+                    ""
+                },
+                listed(columns)
+            ),
+        });
+    }
     Ok(Roles {
         t: find_in(file, columns, TIME_NAMES)?,
         accel,
-        gyro: group(GYRO_NAMES)?,
+        gyro,
     })
 }
 
@@ -286,6 +302,7 @@ fn listed(columns: &[String]) -> String {
 /// The log being read, row by row.
 struct LogRows<'a> {
     how: &'a LogFormat,
+    gyro_only: bool,
     columns: Vec<String>,
     roles: Option<Roles>,
     t: Vec<f64>,
@@ -297,7 +314,7 @@ struct LogRows<'a> {
 impl Rows for LogRows<'_> {
     fn header(&mut self, file: &str, mut columns: Vec<String>, has_header: bool) -> Result<bool> {
         name_columns(file, &mut columns, has_header, self.how)?;
-        self.roles = Some(find_roles(file, &columns)?);
+        self.roles = Some(find_roles(file, &columns, self.gyro_only)?);
         self.columns = columns;
         Ok(true)
     }
@@ -313,7 +330,9 @@ impl Rows for LogRows<'_> {
         if roles.t.is_some() {
             self.t.reserve(rows);
         }
-        self.accel.reserve(rows);
+        if roles.accel.is_some() {
+            self.accel.reserve(rows);
+        }
         if roles.gyro.is_some() {
             self.gyro.reserve(rows);
         }
@@ -327,7 +346,9 @@ impl Rows for LogRows<'_> {
         if let Some(c) = roles.t {
             self.t.push(values[c]);
         }
-        self.accel.push(v3(roles.accel));
+        if let Some(a) = roles.accel {
+            self.accel.push(v3(a));
+        }
         if let Some(g) = roles.gyro {
             self.gyro.push(v3(g));
         }
@@ -344,7 +365,7 @@ impl Rows for LogRows<'_> {
         let kept = roles
             .t
             .into_iter()
-            .chain(roles.accel)
+            .chain(roles.accel.into_iter().flatten())
             .chain(roles.gyro.into_iter().flatten());
         for col in kept {
             values[col] = match parse_number(cells[col]) {
@@ -364,9 +385,21 @@ pub fn read_log(path: &Path, how: &LogFormat) -> Result<Log> {
 
 /// Reads the log `path`, with what was skipped before its table.
 pub fn read_log_noted(path: &Path, how: &LogFormat) -> Result<(Log, Preamble)> {
+    read_rows(path, how, false)
+}
+
+/// Reads the log `path` of an accelerometer, a gyroscope or both (the `noise` command): a
+/// gyroscope-only log has an empty `accel`.
+pub fn read_sensor_log(path: &Path, how: &LogFormat) -> Result<(Log, Preamble)> {
+    read_rows(path, how, true)
+}
+
+/// Reads the log `path`; `gyro_only` allows a log without accelerometer columns.
+fn read_rows(path: &Path, how: &LogFormat, gyro_only: bool) -> Result<(Log, Preamble)> {
     let file = path.display().to_string();
     let mut rows = LogRows {
         how,
+        gyro_only,
         columns: Vec::new(),
         roles: None,
         t: Vec::new(),
@@ -396,14 +429,14 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
     let mut columns = table.columns.clone();
     name_columns(&table.file, &mut columns, table.has_header, how)?;
     table.columns = columns;
-    let roles = find_roles(&table.file, &table.columns)?;
+    let roles = find_roles(&table.file, &table.columns, false)?;
     let t = roles.t.map(|c| table.numeric_at(c)).transpose()?;
-    let accel = table.vectors_at(roles.accel)?;
+    let accel = table.vectors_at(roles.accel.expect("find_roles requires an accelerometer"))?;
     let gyro = roles.gyro.map(|g| table.vectors_at(g)).transpose()?;
     assemble(&table.file, t, accel, gyro, table.lines().clone(), how.rate)
 }
 
-/// The log from its columns: times from the time column or the rate (not both), checked.
+/// The log from its columns: times from the time column or the rate, checked (io/clock.rs).
 fn assemble(
     file: &str,
     t: Option<Vec<f64>>,
@@ -412,88 +445,23 @@ fn assemble(
     lines: LineNumbers,
     rate: Option<f64>,
 ) -> Result<Log> {
-    if accel.is_empty() {
+    let samples = lines.len();
+    if samples == 0 {
         return Err(Error::File {
             file: file.to_string(),
             message: "the log has no samples".into(),
         });
     }
-    let (t, timed) = match (t, rate) {
-        (Some(_), Some(_)) => {
-            return Err(Error::File {
-                file: file.to_string(),
-                message: "the log has a time column and --rate was given: use one of them".into(),
-            });
-        }
-        (Some(t), None) => {
-            check_times(file, &lines, &t)?;
-            (Some(t), true)
-        }
-        (None, Some(rate)) => {
-            if !(rate > 0.0) || !rate.is_finite() {
-                return Err(Error::Data(format!(
-                    "--rate must be a positive number of Hz, not {rate}"
-                )));
-            }
-            (
-                Some((0..accel.len()).map(|j| j as f64 / rate).collect()),
-                false,
-            )
-        }
-        (None, None) => (None, false),
-    };
+    let clock = super::clock::sample_times(file, &lines, t, rate, samples)?;
     Ok(Log {
         file: file.to_string(),
-        t,
-        timed,
+        t: clock.t,
+        timed: clock.timed,
         accel,
         gyro,
         lines,
+        notes: clock.notes,
     })
-}
-
-/// Times must increase strictly (a repeated or backward stamp is a broken log, not a gap), and
-/// their median step must look like seconds.
-fn check_times(file: &str, lines: &LineNumbers, t: &[f64]) -> Result<()> {
-    for j in 1..t.len() {
-        if t[j] <= t[j - 1] {
-            return Err(Error::Input {
-                file: file.to_string(),
-                line: lines.get(j),
-                column: "t".into(),
-                message: format!(
-                    "time {} does not increase (previous sample: {})",
-                    t[j],
-                    t[j - 1]
-                ),
-            });
-        }
-    }
-    if t.len() >= 2 {
-        let dt = median_step(t);
-        // 10 µs to 10 s per sample covers every IMU log recorded in seconds; outside it the
-        // column is almost surely in ms, µs or ns, and using it as seconds would be silently
-        // wrong by 1000×.
-        if !(1e-5..=10.0).contains(&dt) {
-            return Err(Error::File {
-                file: file.to_string(),
-                message: format!(
-                    "the median time step of the time column is {dt} — the times must be in \
-                     seconds"
-                ),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Median of the time steps of `t` (s); needs at least two samples. Computed on a sample of
-/// at most 100 001 steps, so that it costs nothing extra per sample on long logs.
-pub fn median_step(t: &[f64]) -> f64 {
-    let stride = (t.len() / 100_000).max(1);
-    let mut dt: Vec<f64> = t.windows(2).step_by(stride).map(|w| w[1] - w[0]).collect();
-    let mid = dt.len() / 2;
-    *dt.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 #[cfg(test)]
@@ -545,15 +513,20 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("l.txt:3: column 't'"), "{e}");
-        let e = parse("0 1 2 3\n10000 1 2 3\n", &LogFormat::default())
+        let e = parse("0 1 2 3\n1e12 1 2 3\n", &LogFormat::default())
             .unwrap_err()
             .to_string();
-        assert!(e.contains("seconds"), "{e}");
+        assert!(e.contains("no IMU's sampling rate"), "{e}");
+        let micro = parse("0 1 2 3\n10000 1 2 3\n", &LogFormat::default()).unwrap();
+        assert_eq!(micro.t, Some(vec![0.0, 0.01]));
+        assert!(micro.notes[0].contains("in µs"), "{:?}", micro.notes);
         let how = LogFormat {
             rate: Some(100.0),
             ..LogFormat::default()
         };
-        assert!(parse("0 1 2 3\n", &how).is_err());
+        let rate = parse("0 1 2 3\n5 1 2 3\n", &how).unwrap();
+        assert_eq!(rate.t, Some(vec![0.0, 0.01]));
+        assert!(!rate.timed && rate.notes[0].contains("replaces the time column"));
         let no_time = parse("1 2 3\n", &LogFormat::default()).unwrap();
         assert!(no_time.times().unwrap_err().to_string().contains("--rate"));
     }

@@ -4,7 +4,7 @@
 
 use super::{AxisAllan, Estimate, basis_for, characterize_sensor};
 use crate::calibration::Calibration;
-use crate::detect::stillness::{StillnessOptions, check_log_static};
+use crate::detect::stillness::{GYRO_K, StillnessOptions, check_log_static};
 use crate::error::{Error, Result};
 use crate::io::log::{Log, median_step};
 use crate::model::Inverse;
@@ -13,8 +13,7 @@ use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write;
 
-/// Standard gravity (m/s²): what a datasheet's "g" means.
-pub const STANDARD_G: f64 = 9.80665;
+pub use crate::plausible::STANDARD_G;
 
 /// The results of one sensor (three axes).
 pub struct Sensor {
@@ -57,8 +56,12 @@ pub struct NoiseReport {
 
 /// The noise report of `log`: `rate` (Hz) when the log has no usable time column; the
 /// accelerometer in SI units by `accel_scale` (m/s² per unit) or through `cal` for raw
-/// readings; the gyroscope in rad/s by `gyro_scale`. A log that moves or has a time gap is
-/// refused, and so is an accelerometer whose mean is not about 1 g in the unit given.
+/// readings; the gyroscope in rad/s by `gyro_scale`. Either sensor may be missing (a
+/// gyroscope-only log has an empty `accel`). Before any statistics, every sensor is checked
+/// against what a real one reads at rest (crate::plausible): an accelerometer whose mean is
+/// not about 1 g, or a gyroscope turning at more than 1 rad/s, is the wrong unit, and the
+/// message names the probable one. A log shorter than a second, one that moves or has a time
+/// gap is refused, and so is a noise density no real sensor has.
 pub fn noise_report(
     mut log: Log,
     rate: Option<f64>,
@@ -67,28 +70,60 @@ pub fn noise_report(
     gyro_scale: f64,
 ) -> Result<NoiseReport> {
     let rate = sampling_rate(&log, rate)?;
-    check_static(&log)?;
-    accel_to_si(&mut log, accel_scale, cal)?;
-    if let Some(g) = log.gyro.as_mut() {
-        g.iter_mut().for_each(|w| *w *= gyro_scale);
-    }
     // The readings become prefix sums below (one entry more): the count is kept here.
     let samples = log.len();
+    let block_s = StillnessOptions::default().block_s;
+    if (samples as f64) < block_s * rate {
+        return Err(Error::Data(format!(
+            "{}: the log lasts {:.2} s ({samples} samples at {rate} Hz): too short to tell \
+             whether the sensor is still (blocks of {block_s} s) or to show more than its white \
+             noise. Record the sensor at rest for a minute or more",
+            log.file,
+            samples as f64 / rate
+        )));
+    }
+    let has_accel = !log.accel.is_empty();
+    if has_accel {
+        accel_to_si(&mut log, accel_scale, cal)?;
+    }
+    if let Some(g) = log.gyro.as_mut() {
+        let raw_mean = (g.iter().sum::<Vector3<f64>>() / samples as f64).norm();
+        crate::plausible::gyro_at_rest(raw_mean * gyro_scale, raw_mean, gyro_unit(gyro_scale))
+            .map_err(|e| Error::Data(format!("{}: {e}", log.file)))?;
+        g.iter_mut().for_each(|w| *w *= gyro_scale);
+    }
+    if has_accel {
+        check_static(&log)?;
+    } else {
+        check_gyro_static(&log, rate, block_s)?;
+    }
     let basis = basis_for(samples).map_err(|e| Error::Data(format!("{}: {e}", log.file)))?;
-    let mut sensors = vec![characterize(
-        "accelerometer",
-        "m/s^2",
-        &mut log.accel,
-        rate,
-        &basis,
-    )?];
+    let mut sensors = Vec::new();
     let mut warnings = Vec::new();
+    if has_accel {
+        sensors.push(characterize(
+            "accelerometer",
+            "m/s^2",
+            &mut log.accel,
+            rate,
+            &basis,
+        )?);
+    } else {
+        warnings.push(
+            "the log has no accelerometer columns: only the gyroscope keys are written".into(),
+        );
+    }
     if let Some(g) = log.gyro.as_mut() {
         sensors.push(characterize("gyroscope", "rad/s", g, rate, &basis)?);
     } else {
         warnings.push(
             "the log has no gyroscope columns: only the accelerometer keys are written".into(),
         );
+    }
+    for s in &sensors {
+        let (n, axis, bound) = worst(s, |a| a.fit.noise_density());
+        crate::plausible::noise_density(s.name, n, !bound)
+            .map_err(|e| Error::Data(format!("{}: {e} (axis {})", log.file, AXES[axis])))?;
     }
     for s in &sensors {
         for (i, a) in s.axes.iter().enumerate() {
@@ -121,6 +156,18 @@ pub fn noise_report(
                 samples as f64 / rate
             ));
         }
+        let unresolved: Vec<&str> = (0..3)
+            .filter(|&i| s.axes[i].fit.noise_density().value.is_none())
+            .map(|i| AXES[i])
+            .collect();
+        if !unresolved.is_empty() {
+            warnings.push(format!(
+                "{} axis {}: the log does not resolve the white noise N (it is not \
+                 significantly above zero); the file gives its 2σ upper limit, marked so",
+                s.name,
+                unresolved.join(", ")
+            ));
+        }
     }
     Ok(NoiseReport {
         file: log.file.clone(),
@@ -129,6 +176,60 @@ pub fn noise_report(
         sensors,
         warnings,
     })
+}
+
+/// The name of the gyroscope unit of `scale` rad/s, for messages.
+fn gyro_unit(scale: f64) -> &'static str {
+    if scale == 1.0 {
+        "rad/s"
+    } else if (scale - 1f64.to_radians()).abs() < 1e-12 {
+        "deg/s"
+    } else {
+        "the unit given"
+    }
+}
+
+/// Refuses a gyroscope-only log that turns: the mean rate of a block of `block_s` seconds
+/// may differ from the median block mean by [`GYRO_K`] standard deviations of the rest noise
+/// per sample (the median of the blocks' own), as in the calibration's stillness test.
+fn check_gyro_static(log: &Log, rate: f64, block_s: f64) -> Result<()> {
+    let Some(g) = &log.gyro else {
+        return Ok(());
+    };
+    let len = ((block_s * rate).round() as usize).max(10);
+    let blocks: Vec<(Vector3<f64>, Vector3<f64>)> = g
+        .chunks_exact(len)
+        .map(|b| crate::detect::mean_and_se(b))
+        .map(|(m, se)| (m, se * (len as f64).sqrt()))
+        .collect();
+    let median = |k: usize, sd: bool| {
+        let mut v: Vec<f64> = blocks
+            .iter()
+            .map(|(m, s)| if sd { s[k] } else { m[k] })
+            .collect();
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    for k in 0..3 {
+        let (bias, sd) = (median(k, false), median(k, true).max(f64::MIN_POSITIVE));
+        if let Some((b, (m, _))) = blocks
+            .iter()
+            .enumerate()
+            .find(|(_, (m, _))| (m[k] - bias).abs() > GYRO_K * sd)
+        {
+            return Err(Error::Refused(format!(
+                "{}:{}: the gyroscope's axis {} turns at {:.3e} rad/s off its rest rate for a \
+                 whole block of {block_s} s, {:.0} times its noise per sample: the log moves, \
+                 and the noise needs a static log — cut out a still part",
+                log.file,
+                log.lines.get(b * len),
+                AXES[k],
+                m[k] - bias,
+                (m[k] - bias).abs() / sd
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Axis names.
@@ -204,16 +305,22 @@ fn accel_to_si(log: &mut Log, scale: Option<f64>, cal: Option<&Calibration>) -> 
         }
     }
     // A static accelerometer reads 1 g: anything else is the wrong unit.
-    let mean = log.accel.iter().sum::<Vector3<f64>>() / log.len() as f64;
-    if !(0.7 * STANDARD_G..1.3 * STANDARD_G).contains(&mean.norm()) {
-        return Err(Error::Data(format!(
-            "{}: the mean |a| is {:.4} m/s² in the unit given, not about 9.8: the log is not a \
-             static accelerometer in that unit (give --unit g, or raw readings with --cal)",
-            log.file,
-            mean.norm()
-        )));
-    }
-    Ok(())
+    // The mean of |a|, not |mean a|: a log that turns keeps |a| at 1 g, and is refused for
+    // moving, not for its unit.
+    let mean = log.accel.par_iter().map(|a| a.norm()).sum::<f64>() / log.len() as f64;
+    let checked = match scale {
+        Some(s) => {
+            let unit = if s == 1.0 { "m/s^2" } else { "g" };
+            crate::plausible::accel_at_rest(mean / s, s, unit)
+        }
+        None => crate::plausible::accel_at_rest(mean, 1.0, "m/s^2").map_err(|_| {
+            format!(
+                "the mean |a| at rest is {mean:.4} m/s² after the calibration, not about 9.8: \
+                 the calibration does not fit these readings (another sensor, or another unit)"
+            )
+        }),
+    };
+    checked.map_err(|e| Error::Data(format!("{}: {e}", log.file)))
 }
 
 /// The Allan deviation and fit of the three axes of `samples`, which become their prefix
@@ -301,13 +408,19 @@ pub fn kalibr_yaml(report: &NoiseReport) -> String {
     };
     for s in sensors {
         let (density_unit, walk_unit, unit) = units(s);
-        let (n, n_axis, _) = worst(s, |a| a.fit.noise_density());
+        let (n, n_axis, n_bound) = worst(s, |a| a.fit.noise_density());
         let (k, k_axis, k_bound) = worst(s, |a| a.fit.random_walk());
         let (b, b_axis, b_bound) = worst(s, |a| a.fit.bias_instability());
         let _ = writeln!(
             y,
-            "{}_noise_density: {n:.6e}  # white noise N, {density_unit}, axis {}",
-            s.name, AXES[n_axis]
+            "{}_noise_density: {n:.6e}  # white noise N, {density_unit}, axis {}{}",
+            s.name,
+            AXES[n_axis],
+            if n_bound {
+                " — a 2σ upper limit: the log does not resolve the white noise"
+            } else {
+                ""
+            }
         );
         let _ = writeln!(
             y,
