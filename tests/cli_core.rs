@@ -420,3 +420,113 @@ fn simulate_and_export_speak_json() {
     assert_eq!(text.lines().nth(3), Some(""));
     assert!(!v["warnings"].as_array().unwrap().is_empty());
 }
+
+/// WGS-84 normal gravity (m/s²) by Somigliana's closed formula from the defining constants
+/// (NIMA TR8350.2 eq. 4-1, Table 3.4) and its free-air correction (eq. 4-3), written out here.
+fn wgs84_gravity(lat_deg: f64, h: f64) -> f64 {
+    let (a, b) = (6_378_137.0f64, 6_356_752.314_245_2f64);
+    let (ge, gp) = (9.780_325_335_9f64, 9.832_184_937_8f64);
+    let (f, m) = (1.0 / 298.257_223_563, 0.003_449_786_506_84);
+    let s2 = lat_deg.to_radians().sin().powi(2);
+    let c2 = 1.0 - s2;
+    let surface = (a * ge * c2 + b * gp * s2) / (a * a * c2 + b * b * s2).sqrt();
+    surface * (1.0 - 2.0 / a * (1.0 + f + m - 2.0 * f * s2) * h + 3.0 / (a * a) * h * h)
+}
+
+#[test]
+fn local_gravity_is_stated_and_recorded_with_where_it_came_from() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = accelcal(d, &["simulate", "--noise", "0", "--out", "p.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let calibrate = |name: &str, extra: &[&str]| {
+        let mut args = vec![
+            "calibrate",
+            "p.csv",
+            "--method",
+            "lm",
+            "--out",
+            name,
+            "--json",
+        ];
+        args.extend(extra);
+        let o = accelcal(d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (json(&o), stderr(&o))
+    };
+    // The default is said, with how to give the local value.
+    let (cal, said) = calibrate("d.json", &[]);
+    assert!(said.contains("g = 9.80655 m/s² (the default") && said.contains("--lat"));
+    assert_eq!(cal["g_local"].as_f64(), Some(9.80655));
+    assert_eq!(cal["g_source"]["from"], "default");
+    // Wuhan, 30.5° N, 20 m: WGS-84 normal gravity, 0.13 % below the default.
+    let (cal, said) = calibrate("w.json", &["--lat", "30.5", "--height", "20"]);
+    let g = cal["g_local"].as_f64().unwrap();
+    assert!((g - wgs84_gravity(30.5, 20.0)).abs() < 1e-9, "{g}");
+    assert!((g / 9.80655 - 1.0 + 1.32e-3).abs() < 1e-4, "{g}");
+    assert!(
+        said.contains("WGS-84 normal gravity at latitude 30.5°"),
+        "{said}"
+    );
+    assert_eq!(cal["g_source"]["from"], "latitude");
+    assert_eq!(cal["g_source"]["latitude_deg"].as_f64(), Some(30.5));
+    assert_eq!(cal["g_source"]["height_m"].as_f64(), Some(20.0));
+    // South is negative; --g is recorded as given.
+    let (cal, _) = calibrate("s.json", &["--lat", "-33.9"]);
+    assert!((cal["g_local"].as_f64().unwrap() - wgs84_gravity(-33.9, 0.0)).abs() < 1e-9);
+    let (cal, said) = calibrate("g.json", &["--g", "9.7936"]);
+    assert_eq!(cal["g_source"]["from"], "--g");
+    assert!(said.contains("g = 9.7936 m/s² (--g)"), "{said}");
+    // verify says the g it takes from the file.
+    let o = accelcal(d, &["verify", "w.json", "--data", "p.csv"]);
+    assert!(
+        stderr(&o).contains(&format!("g = {g} m/s² (from w.json)")),
+        "{}",
+        stderr(&o)
+    );
+    // Conflicting or impossible places are errors of use, before any work.
+    for bad in [
+        &["--g", "9.8", "--lat", "30"][..],
+        &["--height", "20"][..],
+        &["--lat", "95"][..],
+    ] {
+        let mut args = vec!["calibrate", "p.csv", "--method", "lm", "--out", "x.json"];
+        args.extend(bad);
+        let o = accelcal(d, &args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(!d.join("x.json").exists());
+    }
+}
+
+#[test]
+fn a_declared_unit_that_contradicts_the_scale_is_refused_naming_the_likely_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = accelcal(d, &["simulate", "--noise", "0", "--out", "p.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Table 2's sensor reads about 700 pulses per g: not m/s², not g.
+    for unit in ["m/s^2", "g"] {
+        let o = accelcal(
+            d,
+            &[
+                "calibrate",
+                "p.csv",
+                "--method",
+                "lm",
+                "--unit",
+                unit,
+                "--out",
+                "c.json",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("raw counts (70"), "{}", stderr(&o));
+        assert!(!d.join("c.json").exists());
+    }
+    let o = accelcal(
+        d,
+        &["calibrate", "p.csv", "--method", "lm", "--out", "c.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+}

@@ -4,7 +4,7 @@ use super::calibrate_input::{InputKind, decide};
 use crate::output::{Outputs, usage, warn};
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::io::calibration_file::to_json_with_gyro;
-use accelcal::strategy::direct::{G_LOCAL, Units, calibrate_lm, calibrate_turntable};
+use accelcal::strategy::direct::{Units, calibrate_lm, calibrate_turntable};
 use accelcal::strategy::four_phase::SwarmKind;
 use accelcal::strategy::swarm::{SwarmMethod, calibrate_swarm};
 use std::path::PathBuf;
@@ -95,9 +95,15 @@ pub struct Args {
     /// Seed of a swarm method's random streams (default 1).
     #[arg(long)]
     seed: Option<u64>,
-    /// Local gravity in m/s² (what 1 g means when the calibration is applied).
-    #[arg(long = "g", default_value_t = G_LOCAL)]
+    /// Local gravity: --g, --lat, --height.
+    #[command(flatten)]
+    gravity: super::gravity::GravityArgs,
+    /// The local gravity used (m/s²), from `gravity`.
+    #[arg(skip)]
     g_local: f64,
+    /// Where `g_local` came from.
+    #[arg(skip)]
+    g_source: super::gravity::Gravity,
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
@@ -119,8 +125,11 @@ pub struct Args {
 }
 
 /// Runs `accelcal calibrate`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(mut a: Args) -> anyhow::Result<()> {
+    a.g_source = a.gravity.resolve()?;
+    a.g_local = a.g_source.g;
     let outputs = check_arguments(&a)?;
+    eprintln!("accelcal: {}", a.g_source.describe());
     let how = a.log.log_format();
     let kind = decide(&a.inputs, a.input, &how, a.log.log_only())?;
     let (positions, what) = match kind {
@@ -215,7 +224,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    let mut json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    a.g_source.record(&mut json);
     let text = serde_json::to_string_pretty(&json)? + "\n";
     let to_stdout = outputs.uses_stdout();
     outputs.commit(&[&text])?;
@@ -241,8 +251,16 @@ fn auto_positions_model(m: usize, what: &str) -> anyhow::Result<Model> {
 /// Most runs a swarm method may average (100 four-phase runs take seconds; 10 000, minutes).
 pub(crate) const MAX_RUNS: u64 = 10_000;
 
-/// A fit whose result every other command would refuse to read fails here instead.
+/// A fit whose result every other command would refuse to read fails here instead, and so
+/// does one whose scale contradicts the declared unit (crate::plausible).
 fn refuse_implausible(cal: &accelcal::Calibration) -> anyhow::Result<()> {
+    let k = cal.coefficients.k();
+    match accelcal::plausible::calibration_unit(k.mean(), &cal.output_unit) {
+        Ok(note) => note.iter().for_each(|n| warn(n)),
+        Err(e) => {
+            return Err(accelcal::Error::Data(format!("--unit {}: {e}", cal.output_unit)).into());
+        }
+    }
     accelcal::validate::check_calibration(cal).map_err(|(field, why)| {
         accelcal::Error::Computation(format!(
             "the fit gave an implausible calibration, not written: {field} {why}"
@@ -527,7 +545,8 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
         }
     }
     let gyro = super::gyro_fit::fit(&a.gyro, &log, &got, cal.model)?;
-    let json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    let mut json = to_json_with_gyro(cal, gyro.as_ref().map(|g| &g.calibration));
+    a.g_source.record(&mut json);
     let text = serde_json::to_string_pretty(&json)? + "\n";
     let mut contents = vec![text.clone()];
     if a.log.plot.is_some() {

@@ -4,6 +4,7 @@ pub mod apply;
 pub mod calibrate;
 pub mod calibrate_input;
 pub mod export;
+pub mod gravity;
 pub mod gyro_fit;
 pub mod navigate;
 pub mod noise;

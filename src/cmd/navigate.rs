@@ -210,6 +210,7 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         (Some(path), None) => return run_uncertainty(&a, path, &config, bias_g, outputs),
         (Some(path), Some(truth_name)) => {
             let cal = read_calibration(path)?;
+            super::gravity::say_from_file(&cal, path);
             let truth = load_truth(truth_name)?;
             (
                 navigate_calibration(&truth, &cal, &config, bias_g)?,
@@ -277,6 +278,7 @@ fn run_uncertainty(
         ));
     }
     let cal = read_calibration(path)?;
+    super::gravity::say_from_file(&cal, path);
     eprintln!(
         "accelcal: static test with {} taken as the sensor's truth; {} calibrations drawn from its \
          1σ (seed {}); {} h at {} Hz, {}° {}°, gyro bias {:?} °/h, ARW {} °/√h",

@@ -97,6 +97,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     };
     let cal = a.cal.as_deref().map(read_calibration).transpose()?;
+    if let (Some(cal), Some(path)) = (&cal, &a.cal) {
+        super::gravity::say_from_file(cal, path);
+    }
     let file = log.file.clone();
     let report = noise_report(
         log,

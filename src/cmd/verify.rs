@@ -34,6 +34,7 @@ pub struct Args {
 /// Runs `accelcal verify`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cal = read_calibration(&a.calibration)?;
+    super::gravity::say_from_file(&cal, &a.calibration);
     let positions = match (&a.data, a.simulate) {
         (Some(path), false) => read_positions(path)?,
         (None, true) => {

@@ -34,8 +34,8 @@ pub const GYRO_DENSITY: (f64, f64) = (1e-8, 1e-2);
 
 /// An error in words unless `raw`, the mean |a| of a resting accelerometer in the unit
 /// `unit` of `scale` m/s² (m/s^2: 1, g: 9.80665), is about 1 g; the message says which unit
-/// the number suggests.
-pub fn accel_at_rest(raw: f64, scale: f64, unit: &str) -> Result<(), String> {
+/// the number suggests, and `counts` what to do with raw counts.
+pub fn accel_at_rest(raw: f64, scale: f64, unit: &str, counts: &str) -> Result<(), String> {
     let near_1g = |ms2: f64| (ONE_G_TOLERANCE.0..=ONE_G_TOLERANCE.1).contains(&(ms2 / STANDARD_G));
     let ms2 = raw * scale;
     if near_1g(ms2) {
@@ -50,10 +50,7 @@ pub fn accel_at_rest(raw: f64, scale: f64, unit: &str) -> Result<(), String> {
     } else if near_1g(raw) {
         "the readings are in m/s²: give --unit m/s^2".to_string()
     } else {
-        format!(
-            "the readings look like raw counts ({raw:.0} per g if they are): calibrate them \
-             and give --cal CAL"
-        )
+        format!("the readings look like raw counts ({raw:.0} per g if they are): {counts}")
     };
     let read = if scale == 1.0 {
         format!("{raw:.4} m/s²,")
@@ -63,6 +60,30 @@ pub fn accel_at_rest(raw: f64, scale: f64, unit: &str) -> Result<(), String> {
     Err(format!(
         "the mean |a| at rest is {read} not about 9.8 m/s²: {probable}"
     ))
+}
+
+/// What [`accel_at_rest`] says of a calibration's declared unit: an error when its scale
+/// factors (`k_mean`, raw units per g) contradict a unit of m/s² or g, a warning when a unit
+/// of counts (anything else) has the scale of m/s² or g.
+pub fn calibration_unit(k_mean: f64, unit: &str) -> Result<Option<String>, String> {
+    let counts = "give their unit with --unit (e.g. --unit count)";
+    match unit {
+        "m/s^2" | "m/s2" | "m/s²" => accel_at_rest(k_mean, 1.0, "m/s^2", counts).map(|_| None),
+        "g" => accel_at_rest(k_mean, STANDARD_G, "g", counts).map(|_| None),
+        _ => {
+            let near =
+                |one_g: f64| (ONE_G_TOLERANCE.0..=ONE_G_TOLERANCE.1).contains(&(k_mean / one_g));
+            Ok([(1.0, "g"), (STANDARD_G, "m/s^2")]
+                .into_iter()
+                .find(|&(one_g, _)| near(one_g))
+                .map(|(_, u)| {
+                    format!(
+                        "1 g reads {k_mean:.4} {unit}: the readings look like {u}, not raw \
+                         counts; give --unit {u} so that the calibration file says so"
+                    )
+                }))
+        }
+    }
 }
 
 /// An error in words unless `mean_rate`, the mean rotation rate (rad/s) of a resting
@@ -119,16 +140,34 @@ mod tests {
 
     #[test]
     fn the_wrong_accelerometer_unit_is_named() {
-        assert!(accel_at_rest(9.79, 1.0, "m/s^2").is_ok());
-        assert!(accel_at_rest(1.01, STANDARD_G, "g").is_ok());
-        let g = accel_at_rest(1.0, 1.0, "m/s^2").unwrap_err();
+        assert!(accel_at_rest(9.79, 1.0, "m/s^2", "").is_ok());
+        assert!(accel_at_rest(1.01, STANDARD_G, "g", "").is_ok());
+        let g = accel_at_rest(1.0, 1.0, "m/s^2", "").unwrap_err();
         assert!(g.contains("--unit g"), "{g}");
-        let ms2 = accel_at_rest(9.81, STANDARD_G, "g").unwrap_err();
+        let ms2 = accel_at_rest(9.81, STANDARD_G, "g", "").unwrap_err();
         assert!(ms2.contains("--unit m/s^2"), "{ms2}");
-        let counts = accel_at_rest(16384.0, STANDARD_G, "g").unwrap_err();
+        let counts = accel_at_rest(16384.0, STANDARD_G, "g", "").unwrap_err();
         assert!(counts.contains("raw counts (16384 per g"), "{counts}");
-        let gyro = accel_at_rest(0.012, 1.0, "m/s^2").unwrap_err();
+        let gyro = accel_at_rest(0.012, 1.0, "m/s^2", "").unwrap_err();
         assert!(gyro.contains("gyroscope"), "{gyro}");
+    }
+
+    #[test]
+    fn a_calibration_unit_that_contradicts_its_scale_is_named() {
+        assert_eq!(calibration_unit(9.81, "m/s^2"), Ok(None));
+        assert!(
+            calibration_unit(16384.0, "m/s^2")
+                .unwrap_err()
+                .contains("--unit")
+        );
+        assert!(
+            calibration_unit(9.81, "g")
+                .unwrap_err()
+                .contains("--unit m/s^2")
+        );
+        assert_eq!(calibration_unit(701.9, "pulse"), Ok(None));
+        let w = calibration_unit(1.002, "pulse").unwrap().unwrap();
+        assert!(w.contains("--unit g"), "{w}");
     }
 
     #[test]

@@ -311,9 +311,10 @@ fn accel_to_si(log: &mut Log, scale: Option<f64>, cal: Option<&Calibration>) -> 
     let checked = match scale {
         Some(s) => {
             let unit = if s == 1.0 { "m/s^2" } else { "g" };
-            crate::plausible::accel_at_rest(mean / s, s, unit)
+            let counts = "calibrate them and give --cal CAL";
+            crate::plausible::accel_at_rest(mean / s, s, unit, counts)
         }
-        None => crate::plausible::accel_at_rest(mean, 1.0, "m/s^2").map_err(|_| {
+        None => crate::plausible::accel_at_rest(mean, 1.0, "m/s^2", "").map_err(|_| {
             format!(
                 "the mean |a| at rest is {mean:.4} m/s² after the calibration, not about 9.8: \
                  the calibration does not fit these readings (another sensor, or another unit)"
