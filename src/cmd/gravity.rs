@@ -49,6 +49,20 @@ pub struct Gravity {
 }
 
 impl GravityArgs {
+    /// These options as given, for a command run on the user's behalf.
+    pub fn forwarded(&self) -> Vec<String> {
+        let given = [
+            ("--g", self.g),
+            ("--lat", self.lat),
+            ("--height", self.height),
+        ];
+        given
+            .into_iter()
+            .filter_map(|(flag, v)| v.map(|v| [flag.to_string(), v.to_string()]))
+            .flatten()
+            .collect()
+    }
+
     /// The gravity these options give; --g with --lat, or --height alone, is an error of use.
     pub fn resolve(&self) -> anyhow::Result<Gravity> {
         match (self.g, self.lat, self.height) {
@@ -96,7 +110,7 @@ impl Gravity {
     }
 
     /// The calibration file's `g_source` object (docs/formats.md).
-    pub fn to_json(&self) -> Value {
+    pub fn to_json(self) -> Value {
         match self.source {
             Source::Default => json!({"from": "default"}),
             Source::Given => json!({"from": "--g"}),
@@ -137,30 +151,9 @@ mod tests {
         args.resolve().unwrap().g
     }
 
-    /// Somigliana's closed formula with the WGS-84 constants (NIMA TR8350.2, eq. 4-1 and
-    /// Table 3.4), written out here, and the free-air correction of eq. 4-3.
-    fn somigliana(lat_deg: f64, h: f64) -> f64 {
-        let (a, b) = (6_378_137.0f64, 6_356_752.314_245_2f64);
-        let (ge, gp) = (9.780_325_335_9f64, 9.832_184_937_8f64);
-        let (f, m) = (1.0 / 298.257_223_563, 0.003_449_786_506_84);
-        let s2 = lat_deg.to_radians().sin().powi(2);
-        let c2 = 1.0 - s2;
-        let surface = (a * ge * c2 + b * gp * s2) / (a * a * c2 + b * b * s2).sqrt();
-        surface * (1.0 - 2.0 / a * (1.0 + f + m - 2.0 * f * s2) * h + 3.0 / (a * a) * h * h)
-    }
-
     #[test]
     fn latitude_gives_wgs84_normal_gravity() {
-        for (lat, h) in [
-            (0.0, 0.0),
-            (30.5, 20.0),
-            (45.0, 0.0),
-            (-33.9, 100.0),
-            (78.2, 0.0),
-        ] {
-            let got = at(lat, Some(h));
-            assert!((got - somigliana(lat, h)).abs() < 1e-9, "{lat}°: {got}");
-        }
+        // Against Somigliana's closed formula at many places: tests/cli_core.rs, end to end.
         // Published (TR8350.2, Table 3.4): 9.7803253359 m/s² at the equator, 9.8321849378 at
         // the pole (reached within 1e-10 m/s² at 89.9999°).
         assert!((at(0.0, None) - 9.780_325_335_9).abs() < 1e-12);

@@ -15,7 +15,6 @@ use crate::output::usage;
 use accelcal::coefficients::Model;
 use accelcal::live::guide::MAX_POSES;
 use accelcal::live::{Event, Guide, GuideOptions, Line, LineParser};
-use accelcal::strategy::direct::G_LOCAL;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -55,9 +54,9 @@ pub struct Args {
     /// The coefficients to fit (default gauge9, as for any log).
     #[arg(long)]
     model: Option<Model>,
-    /// Local gravity in m/s².
-    #[arg(long = "g", default_value_t = G_LOCAL)]
-    g_local: f64,
+    /// Local gravity (--g, --lat, --height), passed on to the calibration.
+    #[command(flatten)]
+    gravity: super::gravity::GravityArgs,
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
@@ -223,11 +222,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.hold
         ));
     }
-    if !(a.g_local > 0.0 && a.g_local.is_finite()) {
-        return usage(format!(
-            "--g must be a positive number of m/s², not {}",
-            a.g_local
-        ));
+    if let Err(e) = accelcal::validate::check_g_local(a.gravity.resolve()?.g) {
+        return usage(format!("--g {e}"));
     }
     let init_s = a.stream.init_static.unwrap_or(INIT_S);
     if !(init_s > 0.0 && init_s.is_finite()) {
@@ -360,10 +356,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 /// The command that calibrates the log later.
 fn later_command(a: &Args, init_s: f64) -> String {
     let mut c = format!(
-        "accelcal calibrate {} --init-static {init_s} --unit {} --g {} --out {}",
+        "accelcal calibrate {} --init-static {init_s} --unit {}{} --out {}",
         a.log.display(),
         a.unit,
-        a.g_local,
+        a.gravity
+            .forwarded()
+            .iter()
+            .map(|w| format!(" {w}"))
+            .collect::<String>(),
         a.out.display()
     );
     if let Some(m) = a.model {
@@ -551,7 +551,8 @@ fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow:
         .arg(init_s.to_string())
         .arg("--plot")
         .arg(plot)
-        .args(["--unit", &a.unit, "--g", &a.g_local.to_string()]);
+        .args(["--unit", &a.unit])
+        .args(a.gravity.forwarded());
     if let Some(m) = a.model {
         cmd.args(["--model", m.name()]);
     }

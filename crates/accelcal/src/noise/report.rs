@@ -142,30 +142,26 @@ pub fn noise_report(
                 ));
             }
         }
-        let short: Vec<&str> = (0..3)
-            .filter(|&i| s.axes[i].fit.random_walk().value.is_none())
-            .map(|i| AXES[i])
-            .collect();
-        if !short.is_empty() {
+        // The axes whose parameter is only a 2σ upper limit, listed for a warning.
+        let unresolved = |get: fn(&AxisAllan) -> Estimate| {
+            let axes: Vec<&str> = (0..3)
+                .filter(|&i| get(&s.axes[i]).value.is_none())
+                .map(|i| AXES[i])
+                .collect();
+            (!axes.is_empty()).then(|| format!("{} axis {}", s.name, axes.join(", ")))
+        };
+        if let Some(which) = unresolved(|a| a.fit.random_walk()) {
             warnings.push(format!(
-                "{} axis {}: the log ({:.0} s) is too short to show the random walk (the +½ \
+                "{which}: the log ({:.0} s) is too short to show the random walk (the +½ \
                  slope); the file gives its 2σ upper limit. Record longer: the walk shows \
                  past the flat floor, and τ reaches only a tenth of the log",
-                s.name,
-                short.join(", "),
                 samples as f64 / rate
             ));
         }
-        let unresolved: Vec<&str> = (0..3)
-            .filter(|&i| s.axes[i].fit.noise_density().value.is_none())
-            .map(|i| AXES[i])
-            .collect();
-        if !unresolved.is_empty() {
+        if let Some(which) = unresolved(|a| a.fit.noise_density()) {
             warnings.push(format!(
-                "{} axis {}: the log does not resolve the white noise N (it is not \
-                 significantly above zero); the file gives its 2σ upper limit, marked so",
-                s.name,
-                unresolved.join(", ")
+                "{which}: the log does not resolve the white noise N (it is not \
+                 significantly above zero); the file gives its 2σ upper limit, marked so"
             ));
         }
     }
@@ -199,7 +195,7 @@ fn check_gyro_static(log: &Log, rate: f64, block_s: f64) -> Result<()> {
     let len = ((block_s * rate).round() as usize).max(10);
     let blocks: Vec<(Vector3<f64>, Vector3<f64>)> = g
         .chunks_exact(len)
-        .map(|b| crate::detect::mean_and_se(b))
+        .map(crate::detect::mean_and_se)
         .map(|(m, se)| (m, se * (len as f64).sqrt()))
         .collect();
     let median = |k: usize, sd: bool| {
