@@ -157,3 +157,73 @@ fn no_gyro_and_a_second_gyroscope_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("bad.txt:501"), "{}", stderr(&o));
 }
+
+/// imu0 (100 Hz, no time column) written with a time column made by `time(j)`.
+fn imu0_timed(dir: &std::path::Path, name: &str, time: impl Fn(usize) -> String) {
+    let text = std::fs::read_to_string(LOG).unwrap();
+    let mut out = String::new();
+    for (j, line) in text.lines().enumerate() {
+        let _ = writeln!(out, "{} {line}", time(j));
+    }
+    std::fs::write(dir.join(name), out).unwrap();
+}
+
+#[test]
+fn a_time_column_in_ms_or_in_host_bursts_calibrates_as_the_even_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = calibrate(d, &["--out", "even.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let even = json(&o);
+    let same = |file: &str, tol: f64| {
+        let o = accelcal(
+            d,
+            &[
+                "calibrate",
+                file,
+                "--unit",
+                "m/s^2",
+                "--g",
+                "9.81",
+                "--out",
+                "c.json",
+                "--json",
+                "--force",
+            ],
+        );
+        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        let cal = json(&o);
+        for name in ["Kx", "Ky", "Kz", "A0x", "A0y", "A0z"] {
+            let (a, b) = (
+                cal["coefficients"][name].as_f64(),
+                even["coefficients"][name].as_f64(),
+            );
+            assert!(
+                (a.unwrap() / b.unwrap() - 1.0).abs() < tol,
+                "{file} {name}: {a:?} {b:?}"
+            );
+        }
+        for axis in 0..3 {
+            let (a, b) = (
+                cal["gyroscope"]["scale"][axis].as_f64().unwrap(),
+                even["gyroscope"]["scale"][axis].as_f64().unwrap(),
+            );
+            assert!(
+                (a / b - 1.0).abs() < tol,
+                "{file} gyro scale {axis}: {a} {b}"
+            );
+        }
+        stderr(&o)
+    };
+    imu0_timed(d, "ms.txt", |j| format!("{}", 10 * j));
+    assert!(same("ms.txt", 1e-9).contains("the time column is in ms"));
+    // A PC's arrival stamps: packets of 4 samples 1 ms apart every 40 ms, late by up to 6 ms.
+    imu0_timed(d, "burst.txt", |j| {
+        let late = [0.0, 6e-3, 2e-3, 4e-3][(j / 4) % 4];
+        format!(
+            "{:.4}",
+            0.04 * (j / 4) as f64 + late + 1e-3 * (j % 4) as f64
+        )
+    });
+    assert!(same("burst.txt", 1e-3).contains("bursts"));
+}
