@@ -58,6 +58,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(note) = preamble.note(&log.file) {
         warn(&note);
     }
+    if let Some(source) = &preamble.source {
+        eprintln!("accelcal: read {}", source.said);
+    }
     log.notes.iter().for_each(|n| warn(n));
     let accel_scale = match (&a.cal, a.unit.as_deref()) {
         _ if log.accel.is_empty() => {
