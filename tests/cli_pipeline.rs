@@ -60,6 +60,8 @@ fn options(source: Source, columns: &str) -> Options {
             output_unit: "m/s^2".into(),
             g_local: 9.81,
         },
+        // The command's --g 9.81.
+        g_source: Some(accelcal::gravity::GravitySource::Given),
         ..Options::new(source)
     }
 }

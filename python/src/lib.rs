@@ -155,6 +155,7 @@ fn log_of(
         accel: acc,
         gyro,
         lines,
+        notes: Vec::new(),
     })
 }
 

@@ -4,12 +4,13 @@
 use super::plot_intervals;
 use crate::output::{Outputs, usage, warn};
 use accelcal::coefficients::{COUNT, NAMES};
+use accelcal::gravity::GravitySource;
 use accelcal::gyro::GyroOutcome;
 use accelcal::pipeline::{
     self, Detection, GyroSettings, InputKind, Message, Method, ModelChoice, Options, Outcome,
     Source,
 };
-use accelcal::strategy::direct::{G_LOCAL, Units};
+use accelcal::strategy::direct::Units;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use std::path::{Path, PathBuf};
 
@@ -52,9 +53,9 @@ pub struct Args {
     /// Seed of a swarm method's random streams (default 1).
     #[arg(long)]
     seed: Option<u64>,
-    /// Local gravity in m/s² (what 1 g means when the calibration is applied).
-    #[arg(long = "g", default_value_t = G_LOCAL)]
-    g_local: f64,
+    /// Local gravity: --g, --lat, --height.
+    #[command(flatten)]
+    gravity: super::gravity::GravityArgs,
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
@@ -93,8 +94,9 @@ pub struct GyroArgs {
 }
 
 impl Args {
-    /// The library's options for this command line.
-    fn options(&self) -> Options {
+    /// The library's options for this command line, with local gravity `g_local` (m/s²)
+    /// from `g_source`.
+    fn options(&self, g_local: f64, g_source: GravitySource) -> Options {
         Options {
             source: Source::Files(self.inputs.clone()),
             input: self.input,
@@ -105,7 +107,7 @@ impl Args {
             orientations: self.orientations.clone(),
             units: Units {
                 output_unit: self.unit.clone(),
-                g_local: self.g_local,
+                g_local,
             },
             model: self.model.unwrap_or_default(),
             method: self.method,
@@ -116,14 +118,17 @@ impl Args {
                 log: self.gyro.gyro_log.clone(),
                 unit: self.gyro.gyro_unit.clone(),
             },
+            g_source: Some(g_source),
         }
     }
 }
 
 /// Runs `accelcal calibrate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let (g, source) = a.gravity.resolve()?;
     let outputs = check_arguments(&a)?;
-    let outcome = calibrate(&a.options())?;
+    eprintln!("accelcal: {}", source.describe(g));
+    let outcome = calibrate(&a.options(g, source))?;
     let show = Show {
         out: &a.out,
         plot: a.log.plot.as_deref(),

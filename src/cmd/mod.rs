@@ -3,6 +3,7 @@
 pub mod apply;
 pub mod calibrate;
 pub mod export;
+pub mod gravity;
 pub mod log_options;
 pub mod navigate;
 pub mod noise;

@@ -22,7 +22,6 @@ use accelcal::io::table::shown_number;
 use accelcal::io::write::remove_temporaries_then;
 use accelcal::live::guide::MAX_POSES;
 use accelcal::live::{Clock, Event, Guide, GuideOptions, Line, LineParser, Sample, Timed};
-use accelcal::strategy::direct::G_LOCAL;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
@@ -63,9 +62,9 @@ pub struct Args {
     /// The coefficients to fit (default gauge9, as for any log).
     #[arg(long)]
     model: Option<Model>,
-    /// Local gravity in m/s².
-    #[arg(long = "g", default_value_t = G_LOCAL)]
-    g_local: f64,
+    /// Local gravity (--g, --lat, --height), as for calibrate.
+    #[command(flatten)]
+    gravity: super::gravity::GravityArgs,
     /// The sensor's raw output unit, recorded in the calibration file.
     #[arg(long, default_value = "pulse")]
     unit: String,
@@ -514,7 +513,7 @@ fn check_options(a: &Args) -> anyhow::Result<f64> {
             shown_number(a.hold)
         ));
     }
-    if let Err(e) = accelcal::validate::check_g_local(a.g_local) {
+    if let Err(e) = accelcal::validate::check_g_local(a.gravity.resolve()?.0) {
         return usage(format!("--g {e}"));
     }
     if let Err(e) = accelcal::validate::check_unit(&a.unit) {
@@ -584,10 +583,14 @@ fn shell_word(path: &Path) -> String {
 /// The command that calibrates the log later.
 fn later_command(a: &Args, init_s: f64) -> String {
     let mut c = format!(
-        "accelcal calibrate {} --init-static {init_s} --unit {} --g {} --out {}",
+        "accelcal calibrate {} --init-static {init_s} --unit {}{} --out {}",
         shell_word(&a.log),
         a.unit,
-        a.g_local,
+        a.gravity
+            .forwarded()
+            .iter()
+            .map(|w| format!(" {w}"))
+            .collect::<String>(),
         shell_word(&a.out)
     );
     if let Some(m) = a.model {
@@ -969,12 +972,15 @@ impl Session {
 fn calibrate(a: &Args, init_s: f64, plot: &Path, screen: &mut Screen) -> anyhow::Result<()> {
     use super::calibrate::{Show, finish};
     use accelcal::pipeline::{ModelChoice, Options, Source};
+    let (g, source) = a.gravity.resolve()?;
+    eprintln!("accelcal: {}", source.describe(g));
     let mut options = Options::new(Source::Files(vec![a.log.clone()]));
     options.init_static_s = Some(init_s);
     options.units = accelcal::calibration::Units {
         output_unit: a.unit.clone(),
-        g_local: a.g_local,
+        g_local: g,
     };
+    options.g_source = Some(source);
     options.model = a.model.map_or(ModelChoice::Auto, ModelChoice::Fixed);
     options.gyro.unit = a.gyro_unit.clone();
     options.gyro.enabled = !a.no_gyro;

@@ -192,6 +192,7 @@ pub fn read_poses(inputs: &[PathBuf], how: &LogFormat, orientations: &[String]) 
     for (j, path) in inputs.iter().enumerate() {
         let (log, preamble) = read_log_noted(path, how)?;
         notes.extend(preamble.note(&log.file));
+        notes.extend(log.notes.iter().cloned());
         if log.len() < 2 {
             return Err(Error::File {
                 file: log.file.clone(),

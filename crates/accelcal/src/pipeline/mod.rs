@@ -223,6 +223,9 @@ pub struct Options {
     pub seed: Option<u64>,
     /// The gyroscope.
     pub gyro: GyroSettings,
+    /// Where `units.g_local` came from, recorded in the file as `g_source` (None: not
+    /// recorded).
+    pub g_source: Option<crate::gravity::GravitySource>,
 }
 
 impl Options {
@@ -242,6 +245,7 @@ impl Options {
             runs: None,
             seed: None,
             gyro: GyroSettings::default(),
+            g_source: None,
         }
     }
 
@@ -348,6 +352,8 @@ pub struct Outcome {
     pub decisions: Decisions,
     /// Notes and warnings, in order.
     pub messages: Vec<Message>,
+    /// Where the calibration's g came from (from the options).
+    pub g_source: Option<crate::gravity::GravitySource>,
 }
 
 impl Outcome {
@@ -356,12 +362,17 @@ impl Outcome {
         warnings(&self.messages)
     }
 
-    /// The calibration file's JSON (with its `gyroscope` object when there is one).
+    /// The calibration file's JSON (with its `gyroscope` object when there is one, and
+    /// `g_source` when the options said where g came from).
     pub fn to_json(&self) -> serde_json::Value {
-        crate::io::calibration_file::to_json_with_gyro(
+        let mut v = crate::io::calibration_file::to_json_with_gyro(
             &self.calibration,
             self.gyroscope.as_ref().map(|g| &g.calibration),
-        )
+        );
+        if let Some(source) = self.g_source {
+            v["g_source"] = source.to_json();
+        }
+        v
     }
 }
 
@@ -407,6 +418,7 @@ pub fn calibrate(options: &Options) -> std::result::Result<Outcome, Failure> {
             detection,
             decisions,
             messages: say.0,
+            g_source: options.g_source,
         }),
         Err(error) => Err(Failure {
             error,
@@ -449,6 +461,7 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
             if let Some(source) = preamble.source {
                 say.note(format!("read {}", source.said));
             }
+            log.notes.iter().for_each(|n| say.warn(n.clone()));
             log_calibration(o, with_gyro(log, o)?, say)?
         }
         (Source::Files(inputs), InputKind::Log, Some(column)) => {
@@ -616,12 +629,18 @@ fn fit_positions(
 }
 
 /// The fit's warnings said, and a calibration every other command would refuse to read
-/// refused here instead.
+/// refused here instead, as is one whose scale contradicts the declared unit
+/// ([`crate::plausible::calibration_unit`]).
 fn checked(outcome: FitOutcome, say: &mut Messages) -> Result<Calibration> {
     for w in outcome.warnings {
         say.warn(w);
     }
     let cal = outcome.calibration;
+    let k = cal.coefficients.k().mean();
+    match crate::plausible::calibration_unit(k, &cal.output_unit) {
+        Ok(note) => note.into_iter().for_each(|n| say.warn(n)),
+        Err(e) => return Err(Error::Data(format!("--unit {}: {e}", cal.output_unit))),
+    }
     crate::validate::check_calibration(&cal).map_err(|(field, why)| {
         Error::Computation(format!(
             "the fit gave an implausible calibration, not written: {field} {why}"
@@ -646,6 +665,7 @@ fn sections(
 ) -> Result<Found> {
     let mut table = crate::io::Table::read_with(path, &o.read.read_options())?;
     let log = crate::io::log::log_from_table(&mut table, &o.read)?;
+    log.notes.iter().for_each(|n| say.warn(n.clone()));
     let labels = table.text(column)?;
     let positions = crate::sections::positions_from_sections(&log, &labels, MIN_SECTION_SAMPLES)?;
     say.note(format!(
