@@ -46,6 +46,7 @@ fn write_calibration_with_std(
             seed: None,
             runs: 1,
             stopped_by: Default::default(),
+            accuracy: None,
         },
     };
     let text = serde_json::to_string_pretty(&accelcal::io::to_json(&cal)).unwrap();

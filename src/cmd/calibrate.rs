@@ -299,6 +299,17 @@ pub(crate) fn print_summary(cal: &accelcal::Calibration) {
         "{} fit of {} on {} positions: σ = {:.3e} g², RMS(|a|-1) = {:.3e} g",
         cal.fit.method, cal.model, cal.fit.positions, cal.fit.sigma, cal.fit.residual_rms_g
     );
+    if let Some(accuracy) = &cal.fit.accuracy {
+        let raw_per_g = cal.coefficients.k().mean();
+        for line in accuracy.summary_lines(
+            cal.fit.residual_rms_g,
+            &cal.output_unit,
+            raw_per_g,
+            cal.g_local,
+        ) {
+            println!("  {line}");
+        }
+    }
     for k in 0..COUNT {
         let note = if cal.fixed.contains(&k) {
             "fixed"
@@ -487,6 +498,15 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
         .iter()
         .map(|n| inv.apply(n).map(|a| (a.norm() - 1.0) * units.g_local))
         .collect::<Result<_, _>>()?;
+    // The leave-one-position-out prediction of each interval's |a| − g (m/s²).
+    let left_out: Vec<Option<f64>> = match &cal.fit.accuracy {
+        Some(acc) => acc
+            .loo_g
+            .iter()
+            .map(|v| v.map(|v| v * units.g_local))
+            .collect(),
+        None => vec![None; readings.len()],
+    };
     if a.log.verbose {
         eprintln!(
             "accelcal: {} static intervals at k = {} (ς_ref = {:.3e}{}); |a| − g in m/s²:",
@@ -499,7 +519,7 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
         for (j, iv) in got.intervals.iter().enumerate() {
             eprintln!(
                 "  {:>3} {:>9.3}–{:<9.3} s {:>6} samples  mean ({:+.6}, {:+.6}, {:+.6}) ± \
-                 ({:.1e}, {:.1e}, {:.1e})  before {:+.5}  after {:+.6}",
+                 ({:.1e}, {:.1e}, {:.1e})  before {:+.5}  after {:+.6}  left out {}",
                 j + 1,
                 iv.t_start,
                 iv.t_end,
@@ -511,7 +531,8 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
                 iv.se.y,
                 iv.se.z,
                 before[j],
-                after[j]
+                after[j],
+                left_out[j].map_or("-".into(), |v| format!("{v:+.6}"))
             );
         }
         for t in &got.trials {
@@ -533,6 +554,7 @@ fn calibrate_log(a: &Args, outputs: Outputs) -> anyhow::Result<()> {
             &got.intervals,
             &before,
             &after,
+            &left_out,
             units.g_local,
         )?);
     }

@@ -23,6 +23,84 @@ pub struct FitSummary {
     pub runs: usize,
     /// Termination reason → number of runs it ended.
     pub stopped_by: BTreeMap<String, usize>,
+    /// The model error and the predictive accuracy of an LM fit (None for the other methods).
+    pub accuracy: Option<Accuracy>,
+}
+
+/// What an LM fit says of its own accuracy (docs/model.md, Model error and predictive
+/// accuracy): the error per position beyond its noise, and the prediction of poses it did not
+/// see.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Accuracy {
+    /// τ: the error of each position's |Â| beyond its noise, common to the positions (g).
+    pub tau_g: f64,
+    /// 1σ of τ (g).
+    pub tau_sd_g: f64,
+    /// Σ(δ_j/sd_j)²/(m − p) with the noise alone (τ = 0): 1 when the standard errors explain
+    /// the residuals. None without standard errors.
+    pub noise_chi2: Option<f64>,
+    /// The leave-one-position-out prediction of each position's |Â_j| − 1 (g), in order; None
+    /// for a position that alone fixes a combination of the coefficients.
+    pub loo_g: Vec<Option<f64>>,
+    /// The axis directions (+x, −x, …) with no pose, each with the 1σ (g) of |Â| − 1 that the
+    /// calibration predicts for a pose there.
+    pub uncovered: Vec<(String, f64)>,
+}
+
+impl Accuracy {
+    /// RMS (g) of the leave-one-position-out predictions; None when one is undefined.
+    pub fn loo_rms_g(&self) -> Option<f64> {
+        let v: Option<Vec<f64>> = self.loo_g.iter().copied().collect();
+        let v = v.filter(|v| !v.is_empty())?;
+        Some((v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt())
+    }
+
+    /// The summary's lines, for people: τ in mg and in the raw unit (`raw_per_g` raw units per
+    /// g), the leave-one-out RMS beside the in-sample `residual_rms_g`, and each direction with
+    /// no pose, in m/s² of `g_local`.
+    pub fn summary_lines(
+        &self,
+        residual_rms_g: f64,
+        unit: &str,
+        raw_per_g: f64,
+        g_local: f64,
+    ) -> Vec<String> {
+        let explained = match self.noise_chi2 {
+            Some(c) if self.tau_g == 0.0 => {
+                format!("the noise explains the residuals (χ²/dof {c:.2} with it alone)")
+            }
+            Some(c) => format!("beyond the noise, which alone gives χ²/dof {c:.2}"),
+            None => "no standard errors given: all of the residual".to_string(),
+        };
+        let mut lines = vec![format!(
+            "model error per position τ = {:.3} ± {:.3} mg ({:.3e} {unit}): {explained}",
+            self.tau_g * 1e3,
+            self.tau_sd_g * 1e3,
+            self.tau_g * raw_per_g
+        )];
+        let undefined = self.loo_g.iter().filter(|v| v.is_none()).count();
+        lines.push(match self.loo_rms_g() {
+            Some(loo) => format!(
+                "on poses the fit did not see (leave one position out): RMS of |a| − g \
+                 {:.4e} m/s², in-sample {:.4e}",
+                loo * g_local,
+                residual_rms_g * g_local
+            ),
+            None => format!(
+                "leave one position out: {undefined} of the positions alone fix a combination \
+                 of the coefficients, so no prediction of them is possible; add poses near them"
+            ),
+        });
+        for (direction, sd) in &self.uncovered {
+            lines.push(format!(
+                "no pose within 30° of {direction}: the calibration is extrapolated there, and \
+                 a pose along {direction} may be off by {:.2e} m/s² (1σ of |a| − g predicted); \
+                 add a pose there to check it",
+                sd * g_local
+            ));
+        }
+        lines
+    }
 }
 
 /// A calibration: what the calibration file holds.

@@ -28,6 +28,7 @@ fn every_coefficient_survives_the_file_bit_for_bit() {
             seed: None,
             runs: 1,
             stopped_by: BTreeMap::new(),
+            accuracy: None,
         };
         let cal = Calibration::new(Model::Paper15, &Units::default(), Coefficients(v), std, fit);
         let text = serde_json::to_string_pretty(&to_json(&cal)).unwrap();

@@ -1,13 +1,15 @@
 //! The automatic threshold: detect at every k, fit each interval set by LM weighted
-//! by the interval standard errors, and keep the k with the smallest normalized cost
-//! Σδ²/(m − p). imu_tk minimizes the plain Σδ², which a smaller set of intervals always wins;
-//! dividing by the degrees of freedom compares the fits on equal terms.
+//! by the variance model (the intervals' standard errors plus the model error τ², see
+//! [`crate::solve::accuracy`]), and keep the k with the smallest normalized cost: the mean
+//! square of the leave-one-position-out prediction of |a| − 1. imu_tk minimizes the plain Σδ²,
+//! which a smaller set of intervals always wins; predicting each interval from the others
+//! compares the fits on equal terms.
 //!
 //! After the fit, a goodness-of-fit check compares each interval's residual δ with its
-//! standard deviation from the interval's standard errors: intervals far off (more than
-//! [`OUTLIER_Z`] robust deviations) are dropped and the fit redone, and a fit still
-//! inconsistent with static data ([`CHI2_MAX`], [`RESIDUAL_MAX_G`]) is refused, naming the
-//! worst intervals. [`calibrate_log_auto`] picks the model the intervals can carry.
+//! standard deviation under the variance model: intervals far off (more than [`OUTLIER_Z`]
+//! robust deviations) are dropped and the fit redone, and a fit whose model error is too large
+//! for static data ([`CHI2_MAX`], [`RESIDUAL_MAX_G`]) is refused, naming the worst intervals.
+//! [`calibrate_log_auto`] picks the model the intervals can carry.
 
 use super::{DetectOptions, Detector, Interval, positions_of};
 use crate::coefficients::{Coefficients, Model};
@@ -27,7 +29,8 @@ pub struct KTrial {
     pub intervals: usize,
     /// Intervals dropped because an axis was stuck at full scale.
     pub stuck: usize,
-    /// Σδ²/(m − p) of the fit (g⁴), when there was one.
+    /// The mean square of the leave-one-position-out prediction of |a| − 1 (g²), when there
+    /// was a fit (infinite when an interval alone fixes a combination of the coefficients).
     pub cost: Option<f64>,
     /// Why there was no fit.
     pub note: Option<String>,
@@ -50,8 +53,7 @@ pub struct LogCalibration {
     /// Intervals dropped by the goodness-of-fit check, with their normalized residual.
     pub outliers: Vec<(Interval, f64)>,
     /// Σz²/(m − p) of the final fit, z = δ over its standard deviation from the intervals'
-    /// standard errors: about 1 for static data that the model describes. Below 1 the
-    /// calibration's 1σ are widened to what the noise allows.
+    /// standard errors alone (τ = 0): about 1 for static data whose error is the noise.
     pub chi2: f64,
     /// Every k tried.
     pub trials: Vec<KTrial>,
@@ -67,18 +69,24 @@ pub struct LogCalibration {
 /// An interval whose normalized residual is this many robust deviations (1.4826·MAD, at least
 /// 1) from the median is an outlier: 5 is crossed by Gaussian noise about once in 10⁶.
 pub const OUTLIER_Z: f64 = 5.0;
-/// A fit is inconsistent with static data when Σz²/(m − p) exceeds this (the residuals are
-/// 10× what the intervals' noise explains; the recordings in data/ give 0.5–6) …
+/// A fit is inconsistent with static data when Σz²/(m − p) with the noise alone exceeds this
+/// (the residuals are 10× what the intervals' noise explains; the recordings in data/ give
+/// 0.5–6) …
 pub const CHI2_MAX: f64 = 100.0;
-/// … and the RMS of |a| − 1 exceeds this (g): below it the fit is good enough for any use,
-/// however small the standard errors.
+/// … and the model error τ of each interval's |a| exceeds this (g): below it the fit is good
+/// enough for any use, however small the standard errors.
 pub const RESIDUAL_MAX_G: f64 = 2e-3;
 /// Fewest intervals gauge9 is fitted on (p + 3), and scale-bias.
 const GAUGE9_MIN: usize = 12;
 const SCALE_BIAS_MIN: usize = 9;
 
-/// The normalized residuals z_j = δ_j / sd_j of `intervals` under `c`.
-pub fn normalized_residuals(c: &Coefficients, intervals: &[Interval]) -> Result<Vec<f64>> {
+/// The normalized residuals z_j = δ_j / (sd_j² + 4·τ²)^½ of `intervals` under `c`, with sd_j
+/// from the interval's standard errors and τ (g) the model error of |a| (δ ≈ 2·(|a| − 1)).
+pub fn normalized_residuals(
+    c: &Coefficients,
+    intervals: &[Interval],
+    tau_g: f64,
+) -> Result<Vec<f64>> {
     let inv = Inverse::new(c)?;
     intervals
         .iter()
@@ -86,10 +94,25 @@ pub fn normalized_residuals(c: &Coefficients, intervals: &[Interval]) -> Result<
             let a = inv.apply(&iv.mean)?;
             let gain = noise_gain(&inv, &a)
                 .ok_or_else(|| Error::Computation("the model is singular here".into()))?;
-            let sd = gain.component_mul(&iv.se).norm().max(f64::MIN_POSITIVE);
+            let sd = (gain.component_mul(&iv.se).norm_squared() + 4.0 * tau_g * tau_g)
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
             Ok((a.norm_squared() - 1.0) / sd)
         })
         .collect()
+}
+
+/// The cost of a fit for the choice of k: the mean square of its leave-one-position-out
+/// predictions of |a| − 1 (g²), infinite when an interval alone fixes a combination of the
+/// coefficients (the others cannot predict it).
+fn loo_cost(outcome: &Outcome) -> f64 {
+    outcome
+        .calibration
+        .fit
+        .accuracy
+        .as_ref()
+        .and_then(|a| a.loo_rms_g())
+        .map_or(f64::INFINITY, |r| r * r)
 }
 
 /// Median of `v` (not empty).
@@ -204,9 +227,7 @@ fn search(
         } else {
             match calibrate_lm(&positions_of(kept), model, fixed_values, units) {
                 Ok(outcome) => {
-                    let m = kept.len() as f64;
-                    let fit = &outcome.calibration.fit;
-                    let cost = fit.sigma * fit.sigma * (m - 1.0) / (m - p as f64);
+                    let cost = loo_cost(&outcome);
                     trial.cost = Some(cost);
                     if best.as_ref().is_none_or(|(c, _)| cost < *c) {
                         best = Some((
@@ -233,7 +254,8 @@ fn search(
 }
 
 /// Detects the static intervals of `log` at every k of `opts`, calibrates `model` by LM on
-/// each interval set, and returns the calibration of the k with the smallest Σδ²/(m − p),
+/// each interval set, and returns the calibration of the k with the smallest cost (the mean
+/// square of the leave-one-position-out predictions),
 /// after the goodness-of-fit check. Fewer than p + 3 intervals at every k is an error that
 /// lists the intervals found and the directions missing.
 pub fn calibrate_log(
@@ -351,7 +373,8 @@ fn finish(
     let mut intervals = detection.kept.clone();
     let mut dropped: Vec<(Interval, f64)> = Vec::new();
     // Drop outliers and refit while there are any and enough intervals stay.
-    let mut z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
+    let tau = |o: &Outcome| o.calibration.fit.accuracy.as_ref().map_or(0.0, |a| a.tau_g);
+    let mut z = normalized_residuals(&outcome.calibration.coefficients, &intervals, tau(&outcome))?;
     loop {
         let out = outliers(&z);
         if out.is_empty() || intervals.len() - out.len() < p + 3 {
@@ -368,12 +391,15 @@ fn finish(
             keep[j - 1]
         });
         outcome = calibrate_lm(&positions_of(&intervals), model, fixed_values, units)?;
-        z = normalized_residuals(&outcome.calibration.coefficients, &intervals)?;
+        z = normalized_residuals(&outcome.calibration.coefficients, &intervals, tau(&outcome))?;
     }
     let m = intervals.len();
-    let chi2 = z.iter().map(|v| v * v).sum::<f64>() / (m - p) as f64;
+    let noise_z = normalized_residuals(&outcome.calibration.coefficients, &intervals, 0.0)?;
+    let chi2 = noise_z.iter().map(|v| v * v).sum::<f64>() / (m - p) as f64;
     let rms = outcome.calibration.fit.residual_rms_g;
-    if chi2 > CHI2_MAX && rms > RESIDUAL_MAX_G {
+    let tau_g = tau(&outcome);
+    if chi2 > CHI2_MAX && tau_g > RESIDUAL_MAX_G {
+        let z = noise_z;
         let mut order: Vec<usize> = (0..m).collect();
         order.sort_by(|&a, &b| z[b].abs().total_cmp(&z[a].abs()));
         let worst: Vec<String> = order
@@ -389,19 +415,14 @@ fn finish(
             .collect();
         return Err(Error::Refused(format!(
             "{}: the static intervals do not fit one sensor at rest: |a| − 1 has an RMS of \
-             {rms:.4} g, {:.0} times what their noise explains. The sensor probably moved during \
-             the rests, or the readings saturate or are in wrong units. Worst intervals: {}",
+             {rms:.4} g, {:.0} times what their noise explains, an error of {:.1} mg per \
+             interval. The sensor probably moved during the rests, or the readings saturate or \
+             are in wrong units. Worst intervals: {}",
             log.file,
             chi2.sqrt(),
+            tau_g * 1e3,
             worst.join("; ")
         )));
-    }
-    // The 1σ come from the residual variance; with a few degrees of freedom it can fall well
-    // below what the intervals' noise allows (χ² < 1 by chance): never claim less than that.
-    if chi2 > 0.0 && chi2 < 1.0 {
-        for s in outcome.calibration.std.iter_mut().flatten() {
-            *s /= chi2.sqrt();
-        }
     }
     let mut warnings = detector.warnings.clone();
     warnings.extend(model_warning);

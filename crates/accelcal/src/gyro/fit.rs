@@ -283,6 +283,9 @@ pub struct AccelUncertainty {
     pub free: Vec<usize>,
     /// Their covariance (canonical units).
     pub covariance: DMatrix<f64>,
+    /// The model error τ of each rest's |a| (g, docs/model.md): taken as the same per axis, it
+    /// moves each rest's gravity direction by τ rad per component, like its noise.
+    pub tau_g: f64,
 }
 
 /// The covariance of the nine parameters that the accelerometer's uncertainty causes,
@@ -349,11 +352,12 @@ pub fn fit_rotations(
         )));
     }
     check_excitation(start, motions)?;
+    let tau2 = accel.map_or(0.0, |a| a.tau_g * a.tau_g);
     let sigmas: Vec<f64> = motions
         .iter()
         .map(|mo| {
             let (a, b) = (&rests[mo.from], &rests[mo.from + 1]);
-            (a.up_sigma.powi(2) + b.up_sigma.powi(2) + rate_var * mo.dt2).sqrt()
+            (a.up_sigma.powi(2) + b.up_sigma.powi(2) + 2.0 * tau2 + rate_var * mo.dt2).sqrt()
         })
         .collect();
     // Noise-free data have no σ: equal weights then.

@@ -257,6 +257,7 @@ pub fn accel_uncertainty(intervals: &[Interval], model: crate::Model) -> Result<
         coefficients: fit.coefficients,
         free: fit.info.free.clone(),
         covariance: &fit.info.inverse * fit.s2,
+        tau_g: fit.accuracy.tau_g,
     })
 }
 

@@ -2,7 +2,7 @@
 //! coefficients and, from version 2 on, an optional `gyroscope` object (issue 12). Version 1 files
 //! still read.
 
-use crate::calibration::{Calibration, FitSummary};
+use crate::calibration::{Accuracy, Calibration, FitSummary};
 use crate::coefficients::{COUNT, Coefficients, Model, NAMES, index_of};
 use crate::error::{Error, Result};
 use crate::gyro::{Drift, GyroCalibration, GyroFitSummary, GyroModel, GyroStd};
@@ -52,7 +52,44 @@ pub fn to_json(c: &Calibration) -> Value {
             "seed": c.fit.seed,
             "runs": c.fit.runs,
             "stopped_by": c.fit.stopped_by,
+            "model_error": c.fit.accuracy.as_ref().map(|a| accuracy_json(a, c)),
         }
+    })
+}
+
+/// The `fit.model_error` object: τ in mg and in the raw unit (τ times the mean scale factor),
+/// the leave-one-out predictions (g) and the directions without a pose.
+fn accuracy_json(a: &Accuracy, c: &Calibration) -> Value {
+    let uncovered: Vec<Value> = a
+        .uncovered
+        .iter()
+        .map(|(d, sd)| json!({"direction": d, "sd_g": sd}))
+        .collect();
+    json!({
+        "tau_mg": a.tau_g * 1e3,
+        "tau_sd_mg": a.tau_sd_g * 1e3,
+        "tau_raw": a.tau_g * c.coefficients.k().mean(),
+        "noise_chi2": a.noise_chi2,
+        "loo_rms_g": a.loo_rms_g(),
+        "loo_g": a.loo_g,
+        "uncovered": uncovered,
+    })
+}
+
+/// The accuracy of a `fit.model_error` object; None when it is absent (other methods, older
+/// files).
+fn accuracy_from(v: &Value) -> Option<Accuracy> {
+    let a = v.get("model_error").filter(|a| a.is_object())?;
+    Some(Accuracy {
+        tau_g: a["tau_mg"].as_f64()? / 1e3,
+        tau_sd_g: a["tau_sd_mg"].as_f64()? / 1e3,
+        noise_chi2: a["noise_chi2"].as_f64(),
+        loo_g: a["loo_g"].as_array()?.iter().map(|x| x.as_f64()).collect(),
+        uncovered: a["uncovered"]
+            .as_array()?
+            .iter()
+            .filter_map(|u| Some((u["direction"].as_str()?.to_string(), u["sd_g"].as_f64()?)))
+            .collect(),
     })
 }
 
@@ -162,6 +199,7 @@ pub fn parse_calibration(file: &str, text: &str) -> Result<Calibration> {
             seed: fit["seed"].as_u64(),
             runs: fit["runs"].as_u64().unwrap_or(1) as usize,
             stopped_by,
+            accuracy: accuracy_from(&fit),
         },
     };
     crate::validate::validate_calibration(file, &cal)?;
@@ -358,6 +396,7 @@ mod tests {
                 seed: None,
                 runs: 1,
                 stopped_by: BTreeMap::from([("converged".to_string(), 1)]),
+                accuracy: None,
             },
         }
     }

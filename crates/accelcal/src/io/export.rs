@@ -293,6 +293,7 @@ mod tests {
                 seed: None,
                 runs: 1,
                 stopped_by: BTreeMap::new(),
+                accuracy: None,
             },
         }
     }

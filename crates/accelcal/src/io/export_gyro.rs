@@ -155,6 +155,7 @@ mod tests {
                 seed: None,
                 runs: 1,
                 stopped_by: Default::default(),
+                accuracy: None,
             },
         );
         let (_, q) = kalibr_frame(&cal);

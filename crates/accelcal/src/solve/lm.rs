@@ -1,7 +1,8 @@
 //! Levenberg–Marquardt on the gravity-norm residuals δ (docs/model.md, The residual), with the
 //! analytic Jacobian, over the free coefficients of a model.
 
-use super::{check_count, check_finite, data_start, get_free, set_free};
+use super::{accuracy, check_count, check_finite, data_start, get_free, set_free};
+use crate::calibration::Accuracy;
 use crate::coefficients::{Coefficients, Model};
 use crate::error::{Error, Result};
 use crate::gauge::{Information, from_gauge, rq};
@@ -21,7 +22,9 @@ pub struct LmFit {
     /// (JᵀJ)⁻¹ and the rank analysis at the solution, over the model's free coefficients, on
     /// the (weighted) residuals.
     pub info: Information,
-    /// Residual variance estimate Σr²/(m − p) of the (weighted) residuals.
+    /// The factor of (JᵀJ)⁻¹ in the covariance: 1 when the positions' variances are modelled
+    /// (their noise plus τ²), else the residual variance Σr²/(m − p) of the (weighted)
+    /// residuals.
     pub s2: f64,
     /// Residual evaluations LM made.
     pub evaluations: usize,
@@ -29,6 +32,8 @@ pub struct LmFit {
     pub termination: String,
     /// Things the user should know (paper15's unobservable rotations).
     pub warnings: Vec<String>,
+    /// The model error τ, the leave-one-out predictions and the directions without a pose.
+    pub accuracy: Accuracy,
 }
 
 impl LmFit {
@@ -95,14 +100,14 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for NormProblem<'_> {
     }
 }
 
-/// Weights 1/s_j with s_j the standard deviation of δ_j from the position's standard errors,
-/// evaluated at `c` (they change negligibly over the fit). None unless every position has them.
-fn weights(positions: &Positions, c: &Coefficients) -> Result<Option<Vec<f64>>> {
+/// The variance sd_j² (g⁴) of each δ_j from the position's standard errors, evaluated at `c`
+/// (it changes negligibly over the fit). None unless every position has them.
+fn noise_variances(positions: &Positions, c: &Coefficients) -> Result<Option<Vec<f64>>> {
     let Some(se) = positions.standard_errors() else {
         return Ok(None);
     };
     let inv = Inverse::new(c)?;
-    let mut w = Vec::with_capacity(se.len());
+    let mut out = Vec::with_capacity(se.len());
     for (p, s) in positions.items.iter().zip(&se) {
         let a = inv.apply(&p.n)?;
         let gain = noise_gain(&inv, &a).ok_or(Error::Computation(
@@ -112,19 +117,89 @@ fn weights(positions: &Positions, c: &Coefficients) -> Result<Option<Vec<f64>>> 
         if !(sd > 0.0) || !sd.is_finite() {
             return Ok(None);
         }
-        w.push(1.0 / sd);
+        out.push(sd * sd);
     }
-    // Normalize to a mean weight of one so that the residual variance stays in g² units for
-    // equal weights; only ratios matter to the fit.
-    let mean = w.iter().sum::<f64>() / w.len() as f64;
-    Ok(Some(w.into_iter().map(|v| v / mean).collect()))
+    Ok(Some(out))
+}
+
+/// How the positions are weighted.
+enum Variances {
+    /// Equal weights; τ² is the residual variance.
+    Equal,
+    /// The noise variances sd_j² of δ_j, plus the model error τ² estimated with the fit.
+    Model(Vec<f64>),
+    /// These weights as given, no model error (a baseline to compare with).
+    Given(Vec<f64>),
+}
+
+/// One LM run from `start`, or the error that says why it failed.
+fn minimize<'a>(
+    readings: &'a [Vector3<f64>],
+    free: &'a [usize],
+    start: Coefficients,
+    weights: Option<Vec<f64>>,
+) -> Result<(NormProblem<'a>, usize, String)> {
+    let problem = NormProblem {
+        readings,
+        weights,
+        free,
+        current: start,
+    };
+    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
+    if !report.termination.was_successful() {
+        // Degenerate positions are the usual cause: name the coefficients they cannot fix.
+        let start_info = information_at(&start, readings, free, None)?;
+        if start_info.is_rank_deficient() {
+            return Err(Error::RankDeficient {
+                names: start_info.unobservable_names(),
+                ratio: start_info.ratio,
+            });
+        }
+        return Err(Error::Computation(format!(
+            "the fit did not converge ({}). With static poses this usually means the sensor \
+             moved during a rest, the readings are in other units than the file says, or there \
+             are too few or too similar poses",
+            termination_words(&report.termination)
+        )));
+    }
+    let words = termination_words(&report.termination);
+    Ok((problem, report.number_of_evaluations, words))
 }
 
 /// Fits `model` to `positions` by LM from the data-derived start of [`data_start`] (never the
-/// truth). Coefficients the model holds fixed take their values from `fixed_values`
-/// (normally zero; a known K2 for gauge9). paper15 is solved in gauge12 and expressed in the
-/// start's frame, with a warning.
+/// truth), each position weighted by its variance: the noise of its mean (when the positions
+/// have standard errors) plus the model error τ² common to all, estimated with the fit
+/// ([`super::accuracy`]). Coefficients the model holds fixed take their values from
+/// `fixed_values` (normally zero; a known K2 for gauge9). paper15 is solved in gauge12 and
+/// expressed in the start's frame, with a warning.
 pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> Result<LmFit> {
+    fit_with(positions, model, fixed_values, None)
+}
+
+/// As [`fit`] with the given weights (one per position, 1/σ of its δ) and no model error: the
+/// baseline a test compares the variance model with.
+pub fn fit_weighted(
+    positions: &Positions,
+    model: Model,
+    fixed_values: &Coefficients,
+    weights: &[f64],
+) -> Result<LmFit> {
+    if weights.len() != positions.len() {
+        return Err(Error::Data(format!(
+            "{} weights for {} positions",
+            weights.len(),
+            positions.len()
+        )));
+    }
+    fit_with(positions, model, fixed_values, Some(weights.to_vec()))
+}
+
+fn fit_with(
+    positions: &Positions,
+    model: Model,
+    fixed_values: &Coefficients,
+    given: Option<Vec<f64>>,
+) -> Result<LmFit> {
     if model == Model::Linear12 {
         return Err(Error::Data(
             "linear12 is the turntable model: the gravity norm cannot fix all six \
@@ -157,37 +232,80 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
     }
     let start = data_start(&readings, &base)?;
     let free = solve_model.free();
-
-    let problem = NormProblem {
-        readings: &readings,
-        weights: weights(positions, &start)?,
-        free,
-        current: start,
+    let m = readings.len();
+    let dof = m - free.len();
+    let variances = match given {
+        Some(w) => Variances::Given(w),
+        None => match noise_variances(positions, &start)? {
+            Some(sd2) => Variances::Model(sd2),
+            None => Variances::Equal,
+        },
     };
-    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
-    if !report.termination.was_successful() {
-        // Degenerate positions are the usual cause: name the coefficients they cannot fix.
-        let start_info = information_at(&start, &readings, free, None)?;
-        if start_info.is_rank_deficient() {
-            return Err(Error::RankDeficient {
-                names: start_info.unobservable_names(),
-                ratio: start_info.ratio,
-            });
+    let model_weights =
+        |sd2: &[f64], tau2: f64| Some(sd2.iter().map(|s| 1.0 / (s + tau2).sqrt()).collect());
+    let first = match &variances {
+        Variances::Equal => None,
+        Variances::Model(sd2) => model_weights(sd2, 0.0),
+        Variances::Given(w) => Some(w.clone()),
+    };
+    let (mut problem, mut evaluations, mut termination) = minimize(&readings, free, start, first)?;
+    let deltas_at = |c: &Coefficients| -> Result<Vec<f64>> {
+        let mut d = vec![0.0; m];
+        crate::residual::deltas(c, &readings, &mut d)?;
+        Ok(d)
+    };
+    // τ² and the fit depend on each other: refit with the new weights until τ² settles.
+    // The noise's variances too are re-evaluated at the solution: the data-derived start can
+    // be far from it when a direction has no pose.
+    let mut tau2 = 0.0;
+    let mut variances = variances;
+    if let Variances::Model(sd2) = &mut variances {
+        for _ in 0..accuracy::MAX_REFITS {
+            let next_sd2 = noise_variances(positions, &problem.current)?.ok_or(
+                Error::Computation("a position's noise vanished at the solution".into()),
+            )?;
+            let next = accuracy::paule_mandel(&deltas_at(&problem.current)?, &next_sd2, dof);
+            let scale = next_sd2.iter().sum::<f64>() / m as f64 + next;
+            let settled = (next - tau2).abs() <= 1e-6 * scale
+                && sd2
+                    .iter()
+                    .zip(&next_sd2)
+                    .all(|(a, b)| (a - b).abs() <= 1e-6 * b);
+            (tau2, *sd2) = (next, next_sd2);
+            if settled {
+                break;
+            }
+            let (refit, more, words) =
+                minimize(&readings, free, problem.current, model_weights(sd2, tau2))?;
+            (problem, termination) = (refit, words);
+            evaluations += more;
         }
-        return Err(Error::Computation(format!(
-            "the fit did not converge ({}). With static poses this usually means the sensor \
-             moved during a rest, the readings are in other units than the file says, or there \
-             are too few or too similar poses",
-            termination_words(&report.termination)
-        )));
     }
     let mut solution = problem.current;
     check_finite(&solution, "Levenberg–Marquardt")?;
-    let m = readings.len();
     let r = problem
         .residuals()
         .ok_or(Error::Computation("the calibrated readings cannot be computed at the solution (a scale factor is zero or the model is singular)".into()))?;
-    let s2 = r.norm_squared() / (m - free.len()) as f64;
+    let delta = deltas_at(&solution)?;
+    // With the noise's variances the model's χ²/dof is 1 (or below, when τ = 0 and the noise
+    // explains the residuals by chance): the 1σ are the model's. Otherwise they scale with
+    // the residuals.
+    let s2 = match &variances {
+        Variances::Model(_) => 1.0,
+        _ => r.norm_squared() / dof as f64,
+    };
+    let (noise_chi2, sd2) = match &variances {
+        Variances::Model(sd2) => (
+            Some(delta.iter().zip(sd2).map(|(d, s)| d * d / s).sum::<f64>() / dof as f64),
+            sd2.clone(),
+        ),
+        _ => {
+            tau2 = delta.iter().map(|d| d * d).sum::<f64>() / dof as f64;
+            (None, vec![0.0; m])
+        }
+    };
+    let jw = weighted_jacobian(&solution, &readings, free, problem.weights.as_deref())?;
+    let solve_info = Information::new(&jw, free);
 
     let mut warnings = Vec::new();
     let info;
@@ -204,22 +322,36 @@ pub fn fit(positions: &Positions, model: Model, fixed_values: &Coefficients) -> 
         )?;
         warnings.push(PAPER15_WARNING.to_string());
     } else {
-        info = information_at(&solution, &readings, free, problem.weights.as_deref())?;
-        if info.is_rank_deficient() {
+        if solve_info.is_rank_deficient() {
             return Err(Error::RankDeficient {
-                names: info.unobservable_names(),
-                ratio: info.ratio,
+                names: solve_info.unobservable_names(),
+                ratio: solve_info.ratio,
             });
         }
+        info = solve_info.clone();
     }
+    let (tau_g, tau_sd_g) = accuracy::tau_g(tau2, accuracy::tau2_sd(&sd2, tau2, free.len()));
+    let accuracy = Accuracy {
+        tau_g,
+        tau_sd_g,
+        noise_chi2,
+        loo_g: accuracy::leave_one_out(&jw, &solve_info.inverse, &delta),
+        uncovered: accuracy::uncovered_directions(
+            &solution,
+            &readings,
+            &info.free,
+            &(&info.inverse * s2),
+        )?,
+    };
     Ok(LmFit {
         coefficients: solution,
         model,
         info,
         s2,
-        evaluations: report.number_of_evaluations,
-        termination: termination_words(&report.termination),
+        evaluations,
+        termination,
         warnings,
+        accuracy,
     })
 }
 
@@ -247,11 +379,24 @@ pub fn information_at(
     free: &[usize],
     weights: Option<&[f64]>,
 ) -> Result<Information> {
+    Ok(Information::new(
+        &weighted_jacobian(c, readings, free, weights)?,
+        free,
+    ))
+}
+
+/// The Jacobian of δ at `c` over `free`, each row times its weight.
+fn weighted_jacobian(
+    c: &Coefficients,
+    readings: &[Vector3<f64>],
+    free: &[usize],
+    weights: Option<&[f64]>,
+) -> Result<DMatrix<f64>> {
     let mut j = crate::residual::jacobian(c, readings, free)?;
     if let Some(w) = weights {
         for (row, &wj) in w.iter().enumerate() {
             j.row_mut(row).scale_mut(wj);
         }
     }
-    Ok(Information::new(&j, free))
+    Ok(j)
 }

@@ -1,6 +1,7 @@
 //! Solvers: Levenberg–Marquardt on the gravity norm, and the conventional turntable
 //! calibration when orientations are known.
 
+pub mod accuracy;
 pub mod lm;
 pub mod turntable;
 

@@ -45,6 +45,7 @@ pub fn calibrate_lm(
             seed: None,
             runs: 1,
             stopped_by: BTreeMap::from([("converged".to_string(), 1)]),
+            accuracy: Some(fit.accuracy.clone()),
         },
     );
     Ok(Outcome {
@@ -71,6 +72,7 @@ pub fn calibrate_turntable(positions: &Positions, model: Model, units: &Units) -
             seed: None,
             runs: 1,
             stopped_by: BTreeMap::from([("solved".to_string(), 1)]),
+            accuracy: None,
         },
     );
     Ok(Outcome {

@@ -156,6 +156,7 @@ pub fn calibrate_swarm(
             seed: Some(seed),
             runs: runs as usize,
             stopped_by: count_reasons(results.iter().map(|r| r.2.as_str())),
+            accuracy: None,
         },
     );
     Ok(Outcome {

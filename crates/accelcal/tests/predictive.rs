@@ -1,0 +1,399 @@
+//! Predictive accuracy and the variance model (issue 27): how well a calibration predicts
+//! |a| − g on poses it did not see (leave one position out, two folds in time), on the
+//! recordings of data/ and on simulations with a per-pose error, against an unweighted fit and
+//! against the weights accelcal used before (1/sd of each interval's noise alone); and the
+//! model error τ recovered on simulations.
+
+mod common;
+
+use accelcal::coefficients::{COUNT, Coefficients, Model};
+use accelcal::detect::{DetectOptions, Interval, calibrate_log_auto, positions_of};
+use accelcal::io::log::{Log, LogFormat, read_log};
+use accelcal::model::{Inverse, forward};
+use accelcal::positions::{Position, Positions};
+use accelcal::residual::noise_gain;
+use accelcal::simulate::noise_rng;
+use accelcal::simulate_log::{LogSpec, simulate_log};
+use accelcal::solve::{data_start, lm};
+use accelcal::strategy::direct::Units;
+use nalgebra::Vector3;
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+const ZERO: Coefficients = Coefficients([0.0; COUNT]);
+
+fn data(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data")
+        .join(path)
+}
+
+/// The five mpu9150 recordings: hand-held, 100 Hz, in m/s², like issue 27's.
+fn recordings() -> Vec<(String, Log)> {
+    (0..5)
+        .map(|i| {
+            let name = format!("mpu9150/imu{i}.log");
+            let how = LogFormat {
+                rate: Some(100.0),
+                ..LogFormat::default()
+            };
+            let log = read_log(&data(&name), &how).unwrap();
+            (name, log)
+        })
+        .collect()
+}
+
+fn units() -> Units {
+    Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    }
+}
+
+/// The intervals accelcal keeps on `log`, the model it fits and the calibration.
+fn calibrated(log: &Log) -> (Vec<Interval>, Model, accelcal::Calibration) {
+    let got = calibrate_log_auto(log, &DetectOptions::default(), &ZERO, &units()).unwrap();
+    let cal = got.outcome.calibration;
+    (got.intervals, cal.model, cal)
+}
+
+/// |Â| − 1 (g) of `n` under `c`.
+fn norm_error(c: &Coefficients, n: &Vector3<f64>) -> f64 {
+    Inverse::new(c).unwrap().apply(n).unwrap().norm() - 1.0
+}
+
+/// 1/sd_j with sd_j the standard deviation of δ_j from the standard errors alone, at `c`.
+fn noise_weights(p: &Positions, c: &Coefficients, tau_g: f64) -> Vec<f64> {
+    let inv = Inverse::new(c).unwrap();
+    p.items
+        .iter()
+        .map(|q| {
+            let gain = noise_gain(&inv, &inv.apply(&q.n).unwrap()).unwrap();
+            let sd2 = gain.component_mul(&q.se.unwrap()).norm_squared();
+            1.0 / (sd2 + 4.0 * tau_g * tau_g).sqrt()
+        })
+        .collect()
+}
+
+/// The three weightings compared.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Weighting {
+    /// Every position alike.
+    Unweighted,
+    /// Before issue 27: 1/sd_j of the noise alone, evaluated at the data-derived start.
+    Noise,
+    /// The variance model: noise plus τ² (`lm::fit`).
+    Model,
+}
+
+fn fit(p: &Positions, model: Model, w: Weighting) -> Coefficients {
+    match w {
+        Weighting::Unweighted => {
+            lm::fit(&Positions::from_readings(p.readings()), model, &ZERO)
+                .unwrap()
+                .coefficients
+        }
+        Weighting::Noise => {
+            let start = data_start(&p.readings(), &ZERO).unwrap();
+            let weights = noise_weights(p, &start, 0.0);
+            lm::fit_weighted(p, model, &ZERO, &weights)
+                .unwrap()
+                .coefficients
+        }
+        Weighting::Model => lm::fit(p, model, &ZERO).unwrap().coefficients,
+    }
+}
+
+fn subset(p: &Positions, keep: impl Fn(usize) -> bool) -> Positions {
+    Positions {
+        items: (0..p.len())
+            .filter(|&j| keep(j))
+            .map(|j| p.items[j])
+            .collect(),
+    }
+}
+
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// Each position's |a| − 1 (g) predicted by an explicit refit without it.
+fn loo(p: &Positions, model: Model, w: Weighting) -> Vec<f64> {
+    (0..p.len())
+        .map(|j| norm_error(&fit(&subset(p, |i| i != j), model, w), &p.items[j].n))
+        .collect()
+}
+
+/// The model a fold of `m` positions carries by the fit's own rule (p + 3 positions).
+fn fold_model(m: usize, model: Model) -> Model {
+    if m >= model.dim() + 3 {
+        model
+    } else {
+        Model::ScaleBias
+    }
+}
+
+/// RMS (g) of the prediction of the second half in time from the first, and of the first from
+/// the second.
+fn two_folds(p: &Positions, model: Model, w: Weighting) -> (f64, f64) {
+    let half = p.len() / 2;
+    let (a, b) = (subset(p, |j| j < half), subset(p, |j| j >= half));
+    let predict = |from: &Positions, to: &Positions| {
+        let c = fit(from, fold_model(from.len(), model), w);
+        rms(&to
+            .items
+            .iter()
+            .map(|q| norm_error(&c, &q.n))
+            .collect::<Vec<_>>())
+    };
+    (predict(&a, &b), predict(&b, &a))
+}
+
+/// A MEMS-like sensor in m/s² (K ≈ 9.8, biases of 5–35 mg, misalignments of a few mrad).
+fn sensor() -> Coefficients {
+    let mut c = ZERO;
+    c.0[..9].copy_from_slice(&[
+        9.846, 9.741, 9.873, 0.0105, -0.0099, 0.0349, 3.5e-4, 5.6e-3, 0.0,
+    ]);
+    c.0[9] = 2.1e-3;
+    c
+}
+
+/// A hand-held session of `spec`'s rests with an error of `pose_error_g` per axis added to
+/// each rest's specific force (the same over the rest: it does not average down), as
+/// positions found by accelcal's detector.
+fn session(seed: u64, pose_error_g: f64) -> Positions {
+    let mut rng = noise_rng(seed, 0);
+    // Rests of 2–12 s after a 50 s initial one, as in issue 27's recording.
+    let mut static_s = vec![50.0];
+    static_s.extend((0..29).map(|_| rng.random_range(2.0..12.0)));
+    let spec = LogSpec {
+        rate: 100.0,
+        static_s,
+        move_s: (1.0, 3.0),
+        noise_g: 4e-3,
+        gyro_noise: None,
+    };
+    let truth = sensor();
+    let mut sim = simulate_log(&truth, &spec, &mut rng);
+    let inv = Inverse::new(&truth).unwrap();
+    let t = sim.log.t.clone().unwrap();
+    let error = Normal::new(0.0, pose_error_g).unwrap();
+    // Through the model's inverse and back: the same as adding it before the model.
+    for &(start, end) in &sim.intervals {
+        let e = Vector3::from_fn(|_, _| error.sample(&mut rng));
+        for (n, &tj) in sim.log.accel.iter_mut().zip(&t) {
+            if tj >= start - 0.5 && tj < end + 0.5 {
+                *n = forward(&truth, &(inv.apply(n).unwrap() + e));
+            }
+        }
+    }
+    let (iv, _, _) = calibrated(&sim.log);
+    positions_of(&iv)
+}
+
+/// Leave-one-out RMS (g) of each weighting on `p`.
+fn compare(p: &Positions, model: Model) -> [f64; 3] {
+    [Weighting::Unweighted, Weighting::Noise, Weighting::Model].map(|w| rms(&loo(p, model, w)))
+}
+
+#[test]
+fn the_model_predicts_held_out_poses_of_simulated_sessions_best() {
+    // Summed over seeds, so that one unlucky draw decides nothing.
+    // Up to 1.5 mg: an error of 2 mg per interval is where a log is refused as moved.
+    for pose_error_g in [0.5e-3, 1.5e-3] {
+        let mut sum = [0.0; 3];
+        for seed in 0..4 {
+            let p = session(100 + seed, pose_error_g);
+            let r = compare(&p, Model::Gauge9);
+            for k in 0..3 {
+                sum[k] += r[k] * r[k];
+            }
+        }
+        let [unweighted, noise, model] = sum.map(|s| (s / 4.0).sqrt() * 1e3);
+        println!(
+            "per-pose error {} mg: leave-one-out RMS {unweighted:.4} unweighted, {noise:.4} \
+             noise weights, {model:.4} model (mg)",
+            pose_error_g * 1e3
+        );
+        assert!(
+            model <= unweighted * 1.02,
+            "{model} vs unweighted {unweighted}"
+        );
+        assert!(model < noise, "{model} vs noise weights {noise}");
+    }
+}
+
+#[test]
+fn on_the_recordings_the_model_predicts_no_worse() {
+    let mut sums = [0.0; 3];
+    for (name, log) in recordings() {
+        let (iv, model, _) = calibrated(&log);
+        let r = compare(&positions_of(&iv), model);
+        println!(
+            "{name}: leave-one-out RMS {:.4e} unweighted, {:.4e} noise weights, {:.4e} model \
+             (m/s²)",
+            r[0] * 9.81,
+            r[1] * 9.81,
+            r[2] * 9.81
+        );
+        for k in 0..3 {
+            sums[k] += r[k] * r[k];
+        }
+    }
+    let [unweighted, noise, model] = sums;
+    assert!(model <= unweighted, "{model} vs unweighted {unweighted}");
+    assert!(model <= noise * 1.001, "{model} vs noise weights {noise}");
+}
+
+#[test]
+fn the_leave_one_out_figure_matches_explicit_refits() {
+    let (name, log) = recordings().swap_remove(0);
+    let sim = session(7, 1e-3);
+    for (what, p, model, acc) in [
+        {
+            let (iv, model, cal) = calibrated(&log);
+            (name, positions_of(&iv), model, cal.fit.accuracy.unwrap())
+        },
+        {
+            let fitted = lm::fit(&sim, Model::Gauge9, &ZERO).unwrap();
+            (
+                "simulated".into(),
+                sim.clone(),
+                Model::Gauge9,
+                fitted.accuracy,
+            )
+        },
+    ] {
+        // The refits keep the full fit's weights (its noise variances and τ), as the formula
+        // does.
+        let full = lm::fit(&p, model, &ZERO).unwrap();
+        let weights = noise_weights(&p, &full.coefficients, acc.tau_g);
+        let explicit: Vec<f64> = (0..p.len())
+            .map(|j| {
+                let rest = subset(&p, |i| i != j);
+                let w: Vec<f64> = (0..p.len())
+                    .filter(|&i| i != j)
+                    .map(|i| weights[i])
+                    .collect();
+                let c = lm::fit_weighted(&rest, model, &ZERO, &w)
+                    .unwrap()
+                    .coefficients;
+                norm_error(&c, &p.items[j].n)
+            })
+            .collect();
+        let figure = acc.loo_rms_g().unwrap();
+        let want = rms(&explicit);
+        println!("{what}: leave-one-out RMS {figure:.6e} g, explicit refits {want:.6e} g");
+        assert!(
+            (figure / want - 1.0).abs() < 0.01,
+            "{what}: {figure} vs {want}"
+        );
+        for (j, (got, want)) in acc.loo_g.iter().zip(&explicit).enumerate() {
+            let got = got.unwrap();
+            assert!(
+                (got - want).abs() < 0.01 * want.abs() + 0.01 * figure,
+                "{what} position {j}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+/// Positions of sensor() in `m` random orientations, each mean with white noise of `se_g` per
+/// axis (its standard error) and a per-pose error of `pose_error_g` per axis.
+fn positions(seed: u64, m: usize, se_g: f64, pose_error_g: f64) -> Positions {
+    let mut rng = noise_rng(seed, 1);
+    let unit = Normal::new(0.0, 1.0).unwrap();
+    let truth = sensor();
+    let items = (0..m)
+        .map(|_| {
+            let a = Vector3::from_fn(|_, _| unit.sample(&mut rng)).normalize();
+            let e = Vector3::from_fn(|_, _| {
+                unit.sample(&mut rng) * pose_error_g + unit.sample(&mut rng) * se_g
+            });
+            Position {
+                n: forward(&truth, &(a + e)),
+                se: Some(truth.k() * se_g),
+                known: None,
+            }
+        })
+        .collect();
+    Positions { items }
+}
+
+#[test]
+fn tau_is_recovered_within_its_one_sigma() {
+    // A 10 s rest of 4 mg noise at 100 Hz has a standard error of 0.13 mg.
+    for pose_error_g in [0.5e-3, 1e-3, 2e-3] {
+        let seeds = 200;
+        let (mut within, mut within2) = (0, 0);
+        for seed in 0..seeds {
+            let p = positions(seed, 30, 1.3e-4, pose_error_g);
+            let a = lm::fit(&p, Model::Gauge9, &ZERO).unwrap().accuracy;
+            let off = (a.tau_g - pose_error_g).abs();
+            within += usize::from(off <= a.tau_sd_g);
+            within2 += usize::from(off <= 2.0 * a.tau_sd_g);
+        }
+        println!(
+            "τ = {} mg: {within}/{seeds} within 1σ, {within2} within 2σ",
+            pose_error_g * 1e3
+        );
+        // About 65 % and 95 % expected (τ² is a χ² of 21 degrees of freedom, a little
+        // skewed); 200 draws put 1σ of binomial spread at 3.4 %.
+        assert!(
+            (110..=150).contains(&within),
+            "{within} of {seeds} within 1σ"
+        );
+        assert!(within2 >= 176, "{within2} of {seeds} within 2σ");
+    }
+}
+
+#[test]
+fn white_noise_has_no_model_error() {
+    let seeds = 40;
+    let mut zero = 0;
+    for seed in 0..seeds {
+        let p = positions(1000 + seed, 30, 1.3e-4, 0.0);
+        let fitted = lm::fit(&p, Model::Gauge9, &ZERO).unwrap();
+        let a = fitted.accuracy;
+        zero += usize::from(a.tau_g == 0.0);
+        // Whatever τ the noise fakes stays below the noise of one position.
+        assert!(
+            a.tau_g < 1.3e-4,
+            "seed {seed}: {} ± {}",
+            a.tau_g,
+            a.tau_sd_g
+        );
+    }
+    // χ² falls below its degrees of freedom about half the time: τ is exactly zero then.
+    assert!(zero >= 12, "{zero} of {seeds}");
+}
+
+#[test]
+#[ignore = "prints issue 27's table on the recordings"]
+fn issue_table() {
+    let g = units().g_local;
+    for (name, log) in recordings() {
+        let (iv, model, cal) = calibrated(&log);
+        let p = positions_of(&iv);
+        let split = 0.5 * (iv[iv.len() / 2 - 1].t_end + iv[iv.len() / 2].t_start);
+        let acc = cal.fit.accuracy.unwrap();
+        println!(
+            "{name}: {} intervals, {model}, τ = {:.3} ± {:.3} mg, χ²/dof with the noise alone \
+             {:.2}, split at {split:.1} s",
+            iv.len(),
+            acc.tau_g * 1e3,
+            acc.tau_sd_g * 1e3,
+            acc.noise_chi2.unwrap()
+        );
+        for w in [Weighting::Noise, Weighting::Unweighted, Weighting::Model] {
+            let (ab, ba) = two_folds(&p, model, w);
+            println!(
+                "  {w:?}: LOO {:.3e}  folds {:.3e} / {:.3e} m/s²",
+                rms(&loo(&p, model, w)) * g,
+                ab * g,
+                ba * g
+            );
+        }
+    }
+}
