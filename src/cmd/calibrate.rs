@@ -369,7 +369,8 @@ pub struct LogOptions {
     /// (default: the quietest part of the log).
     #[arg(long = "init-static")]
     pub(crate) init_static: Option<f64>,
-    /// Draw |a| − g of every interval before and after calibration into this SVG file.
+    /// Draw |a| − g of every interval before and after calibration, and as predicted with the
+    /// interval left out, into this SVG file.
     #[arg(long)]
     pub(crate) plot: Option<PathBuf>,
     /// Print one line per static interval.

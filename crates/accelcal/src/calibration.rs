@@ -86,10 +86,20 @@ impl Accuracy {
                 loo * g_local,
                 residual_rms_g * g_local
             ),
-            None => format!(
-                "leave one position out: {undefined} of the positions alone fix a combination \
-                 of the coefficients, so no prediction of them is possible; add poses near them"
-            ),
+            None => {
+                let others: Vec<f64> = self.loo_g.iter().flatten().copied().collect();
+                let rms =
+                    (others.iter().map(|x| x * x).sum::<f64>() / others.len().max(1) as f64).sqrt();
+                format!(
+                    "leave one position out: {undefined} of the positions alone fix a \
+                     combination of the coefficients, so the others cannot predict them (add \
+                     poses near them); RMS of |a| − g over the other {}: {:.4e} m/s², \
+                     in-sample {:.4e}",
+                    others.len(),
+                    rms * g_local,
+                    residual_rms_g * g_local
+                )
+            }
         });
         for (direction, sd) in &self.uncovered {
             lines.push(format!(

@@ -397,3 +397,55 @@ fn issue_table() {
         }
     }
 }
+
+#[test]
+fn the_white_noise_reproduction_stays_at_the_cramer_rao_bound() {
+    use accelcal::coefficients::{NAMES, TABLE2};
+    use accelcal::gauge::{crlb, to_gauge12};
+    use accelcal::schedule::paper24;
+    use accelcal::simulate::{STANDARD_NOISE_G, simulate_positions};
+    // The reproduction's standard case: Table 2's sensor in the paper's 24 positions, 100
+    // draws (seed 1, as `accelcal reproduce`), gauge12 by LM.
+    let truth = to_gauge12(&TABLE2).unwrap().coefficients;
+    let free = Model::Gauge12.free();
+    let clean = simulate_positions(&TABLE2, &paper24(), 0.0, &mut noise_rng(1, 0)).readings();
+    let info = lm::information_at(&truth, &clean, free, None).unwrap();
+    let bound = crlb(&info, STANDARD_NOISE_G);
+    let runs = 100;
+    let (mut new, mut old) = ([0.0; COUNT], [0.0; COUNT]);
+    for run in 0..runs {
+        let p = simulate_positions(
+            &TABLE2,
+            &paper24(),
+            STANDARD_NOISE_G,
+            &mut noise_rng(1, run),
+        );
+        let start = data_start(&p.readings(), &ZERO).unwrap();
+        let baseline = lm::fit_weighted(&p, Model::Gauge12, &ZERO, &noise_weights(&p, &start, 0.0))
+            .unwrap()
+            .coefficients;
+        let fitted = lm::fit(&p, Model::Gauge12, &ZERO).unwrap().coefficients;
+        for &k in free {
+            new[k] += (fitted.0[k] - truth.0[k]).powi(2);
+            old[k] += (baseline.0[k] - truth.0[k]).powi(2);
+        }
+    }
+    for &k in free {
+        let crlb = bound[k].unwrap();
+        let (r_new, r_old) = (
+            (new[k] / runs as f64).sqrt() / crlb,
+            (old[k] / runs as f64).sqrt() / crlb,
+        );
+        println!(
+            "{}: RMS/CRLB {r_new:.4} (noise weights: {r_old:.4})",
+            NAMES[k]
+        );
+        // The figures of docs/model.md and the README, to their two decimals.
+        assert!((0.88..=1.12).contains(&r_new), "{}: {r_new}", NAMES[k]);
+        assert!(
+            (r_new - r_old).abs() < 0.005,
+            "{}: {r_new} vs {r_old}",
+            NAMES[k]
+        );
+    }
+}
