@@ -430,3 +430,73 @@ fn write_memory_benchmark_log() {
     }
     out.flush().unwrap();
 }
+
+/// Issue 27: the summary says the model error τ (mg and the raw unit), the leave-one-out RMS
+/// beside the in-sample one and the direction with no pose; --verbose gives each interval's
+/// leave-one-out prediction; the calibration file holds the same figures.
+#[test]
+fn the_summary_says_the_model_error_and_the_accuracy_on_unseen_poses() {
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.json");
+    let o = run(&[
+        &["calibrate", s(&data("mpu9150/imu4.log"))],
+        MPU9150,
+        &["--out", s(&cal), "--verbose"],
+    ]
+    .concat());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+    let me = &v["fit"]["model_error"];
+    let tau_mg = me["tau_mg"].as_f64().unwrap();
+    // imu4's residuals are 1.3 times its noise: a model error of a fraction of a mg.
+    assert!(tau_mg > 0.05 && tau_mg < 1.0, "{me}");
+    let mean_k = ["Kx", "Ky", "Kz"]
+        .iter()
+        .map(|k| v["coefficients"][k].as_f64().unwrap())
+        .sum::<f64>()
+        / 3.0;
+    let tau_raw = me["tau_raw"].as_f64().unwrap();
+    assert!((tau_raw - tau_mg * 1e-3 * mean_k).abs() < 1e-12, "{me}");
+    assert!(
+        stdout.contains(&format!("τ = {tau_mg:.3} ± "))
+            && stdout.contains(&format!("({tau_raw:.3e} m/s^2)")),
+        "{stdout}"
+    );
+    let loo = me["loo_rms_g"].as_f64().unwrap() * 9.81;
+    let in_sample = v["fit"]["residual_rms_g"].as_f64().unwrap() * 9.81;
+    assert!(
+        stdout.contains(&format!(
+            "RMS of |a| − g {loo:.4e} m/s², in-sample {in_sample:.4e}"
+        )),
+        "{stdout}"
+    );
+    // Held-out poses are predicted worse than the fitted ones.
+    assert!(loo > in_sample, "{loo} vs {in_sample}");
+    // Each direction without a pose in the file is said in the summary, and no other.
+    let uncovered = me["uncovered"].as_array().unwrap();
+    for u in uncovered {
+        let (d, sd) = (
+            u["direction"].as_str().unwrap(),
+            u["sd_g"].as_f64().unwrap(),
+        );
+        assert!(
+            stdout.contains(&format!("no pose within 30° of {d}: "))
+                && stdout.contains(&format!("may be off by {:.2e} m/s²", sd * 9.81)),
+            "{stdout}"
+        );
+    }
+    assert_eq!(
+        stdout.matches("no pose within 30°").count(),
+        uncovered.len()
+    );
+    let m = v["fit"]["positions"].as_u64().unwrap() as usize;
+    assert_eq!(me["loo_g"].as_array().unwrap().len(), m);
+    let first = me["loo_g"][0].as_f64().unwrap() * 9.81;
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("samples  mean"))
+        .unwrap();
+    assert!(line.ends_with(&format!("left out {first:+.6}")), "{line}");
+}

@@ -449,3 +449,53 @@ fn the_white_noise_reproduction_stays_at_the_cramer_rao_bound() {
         );
     }
 }
+
+#[test]
+fn a_direction_without_poses_is_named_with_the_error_a_pose_there_has() {
+    // 30 fixed orientations, none within 30° of +x (cos 30° = 0.866); new noise each draw.
+    let unit = Normal::new(0.0, 1.0).unwrap();
+    let mut rng = noise_rng(77, 2);
+    let mut orientations = Vec::new();
+    while orientations.len() < 30 {
+        let a = Vector3::from_fn(|_, _| unit.sample(&mut rng)).normalize();
+        if a.x < 0.8 {
+            orientations.push(a);
+        }
+    }
+    let truth = sensor();
+    let se_g = 1.3e-4;
+    let plus_x = forward(&truth, &Vector3::x());
+    let (mut sq_error, mut sq_sd, draws) = (0.0, 0.0, 200);
+    for draw in 0..draws {
+        let mut rng = noise_rng(78, draw);
+        let items = orientations
+            .iter()
+            .map(|a| Position {
+                n: forward(
+                    &truth,
+                    &(a + Vector3::from_fn(|_, _| unit.sample(&mut rng) * se_g)),
+                ),
+                se: Some(truth.k() * se_g),
+                known: None,
+            })
+            .collect();
+        let fitted = lm::fit(&Positions { items }, Model::Gauge9, &ZERO).unwrap();
+        let uncovered = &fitted.accuracy.uncovered;
+        let Some((_, sd)) = uncovered.iter().find(|(d, _)| d == "+x") else {
+            panic!("+x not named: {uncovered:?}");
+        };
+        sq_sd += sd * sd;
+        // Independent: the calibrated |a| − 1 of a true +x pose without noise.
+        sq_error += norm_error(&fitted.coefficients, &plus_x).powi(2);
+    }
+    let (actual, predicted) = (
+        (sq_error / draws as f64).sqrt(),
+        (sq_sd / draws as f64).sqrt(),
+    );
+    println!("+x: RMS error {actual:.3e} g, predicted 1σ {predicted:.3e} g");
+    // 200 draws estimate an RMS to 5 %.
+    assert!(
+        (actual / predicted - 1.0).abs() < 0.15,
+        "{actual} vs {predicted}"
+    );
+}
