@@ -259,8 +259,9 @@ fn fit_with(
     // be far from it when a direction has no pose.
     let mut tau2 = 0.0;
     let mut variances = variances;
+    let mut warnings = Vec::new();
     if let Variances::Model(sd2) = &mut variances {
-        for _ in 0..accuracy::MAX_REFITS {
+        for refit in 0..=accuracy::MAX_REFITS {
             let next_sd2 = noise_variances(positions, &problem.current)?.ok_or(
                 Error::Computation("a position's noise vanished at the solution".into()),
             )?;
@@ -273,6 +274,15 @@ fn fit_with(
                     .all(|(a, b)| (a - b).abs() <= 1e-6 * b);
             (tau2, *sd2) = (next, next_sd2);
             if settled {
+                break;
+            }
+            if refit == accuracy::MAX_REFITS {
+                warnings.push(format!(
+                    "the model error τ did not settle in {} refits; its last value, {:.3} mg, \
+                     weights the fit",
+                    accuracy::MAX_REFITS,
+                    tau2.sqrt() / 2.0 * 1e3
+                ));
                 break;
             }
             let (refit, more, words) =
@@ -299,7 +309,12 @@ fn fit_with(
             Some(delta.iter().zip(sd2).map(|(d, s)| d * d / s).sum::<f64>() / dof as f64),
             sd2.clone(),
         ),
-        _ => {
+        // Given weights are 1/sd: no model error beyond them.
+        Variances::Given(w) => (
+            Some(r.norm_squared() / dof as f64),
+            w.iter().map(|v| v.powi(-2)).collect(),
+        ),
+        Variances::Equal => {
             tau2 = delta.iter().map(|d| d * d).sum::<f64>() / dof as f64;
             (None, vec![0.0; m])
         }
@@ -307,7 +322,6 @@ fn fit_with(
     let jw = weighted_jacobian(&solution, &readings, free, problem.weights.as_deref())?;
     let solve_info = Information::new(&jw, free);
 
-    let mut warnings = Vec::new();
     let info;
     if model == Model::Paper15 {
         let q_start = rq(&start.linear_matrix())
