@@ -18,9 +18,10 @@ use nalgebra::{DMatrix, Vector3};
 /// Most re-weighted refits while τ settles.
 pub const MAX_REFITS: usize = 20;
 
-/// A pose whose leave-one-out leverage 1 − h_jj is below this alone fixes a combination of the
-/// coefficients: without it the fit could not predict it at all.
-const LEVERAGE_MIN: f64 = 1e-6;
+/// A pose whose 1 − h_jj is below this alone fixes a combination of the coefficients: its own
+/// residual, amplified a thousandfold, would be its prediction, and a refit without it is all
+/// but singular (imucal's example session has a single −x pose at 1 − h = 4·10⁻⁶).
+const LEVERAGE_MIN: f64 = 1e-3;
 
 /// Cosine of 30°: a pose this close to a direction covers it.
 const COVERS: f64 = 0.866_025_403_784_438_6;
