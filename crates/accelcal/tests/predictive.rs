@@ -159,10 +159,16 @@ fn sensor() -> Coefficients {
     c
 }
 
-/// A hand-held session of `spec`'s rests with an error of `pose_error_g` per axis added to
-/// each rest's specific force (the same over the rest: it does not average down), as
-/// positions found by accelcal's detector.
+/// A hand-held session with an error of `pose_error_g` per axis added to each rest's specific
+/// force (the same over the rest: it does not average down), as positions found by accelcal's
+/// detector.
 fn session(seed: u64, pose_error_g: f64) -> Positions {
+    let (iv, _, _) = calibrated(&session_log(seed, pose_error_g));
+    positions_of(&iv)
+}
+
+/// The log of [`session`].
+fn session_log(seed: u64, pose_error_g: f64) -> Log {
     let mut rng = noise_rng(seed, 0);
     // Rests of 2–12 s after a 50 s initial one, as in issue 27's recording.
     let mut static_s = vec![50.0];
@@ -188,8 +194,31 @@ fn session(seed: u64, pose_error_g: f64) -> Positions {
             }
         }
     }
-    let (iv, _, _) = calibrated(&sim.log);
-    positions_of(&iv)
+    sim.log
+}
+
+#[test]
+fn a_model_error_of_several_mg_is_refused() {
+    // 5 mg per rest, some 30 times the noise of a rest's mean: what a sensor that moves
+    // during its rests gives.
+    let e = calibrate_log_auto(
+        &session_log(3, 5e-3),
+        &DetectOptions::default(),
+        &ZERO,
+        &units(),
+    )
+    .unwrap_err();
+    let text = e.to_string();
+    println!("{text}");
+    assert!(matches!(e, accelcal::Error::Refused(_)), "{e:?}");
+    let tau_mg: f64 = text
+        .split("an error of ")
+        .nth(1)
+        .and_then(|t| t.split(" mg per interval").next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{text}"));
+    // The radial part of a 5 mg error per axis is 5 mg.
+    assert!((tau_mg - 5.0).abs() < 1.5, "{tau_mg}");
 }
 
 /// Leave-one-out RMS (g) of each weighting on `p`.
