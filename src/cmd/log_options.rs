@@ -19,6 +19,14 @@ pub struct LogReadOptions {
     /// before it are found and skipped, and reported.
     #[arg(long = "skip-rows")]
     pub(crate) skip_rows: Option<usize>,
+    /// Topic of a ROS bag or MCAP file to read (default: its one sensor_msgs/Imu topic);
+    /// given twice, the accelerometer's topic then the gyroscope's. For a PX4 ULog:
+    /// sensor_combined (default), or sensor_accel [and sensor_gyro].
+    #[arg(long = "topic")]
+    pub(crate) topics: Vec<String>,
+    /// Instance of a PX4 ULog's sensor_accel and sensor_gyro (0, 1, 2, …).
+    #[arg(long)]
+    pub(crate) instance: Option<u32>,
 }
 
 impl LogReadOptions {
@@ -29,6 +37,8 @@ impl LogReadOptions {
             columns: self.columns.clone(),
             rate: self.rate,
             skip_rows: self.skip_rows,
+            topics: self.topics.clone(),
+            instance: self.instance,
         }
     }
 }
@@ -43,6 +53,11 @@ pub struct LogOptions {
     /// (default: the quietest part of the log).
     #[arg(long = "init-static")]
     pub(crate) init_static: Option<f64>,
+    /// Shortest rest to look for, in seconds: where the detector's 1 s window finds no rest, a
+    /// window this long looks again for brief pauses (docs/logs.md). Default: 0.25 s, and only
+    /// when the 1 s window finds fewer than 12 distinct orientations.
+    #[arg(long = "min-rest")]
+    pub(crate) min_rest: Option<f64>,
     /// Draw |a| − g of every interval before and after calibration, and as predicted with the
     /// interval left out, into this SVG file.
     #[arg(long)]

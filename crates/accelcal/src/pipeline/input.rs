@@ -3,12 +3,11 @@
 //! display options.
 
 use super::Messages;
-use crate::detect::stillness::{StillnessOptions, check_log_static};
+use crate::Positions;
 use crate::error::{Error, Result};
 use crate::io::log::{GYRO_NAMES, Log, LogFormat, TIME_NAMES, name_columns, read_log};
 use crate::io::table::find_in;
 use crate::io::{ReadOptions, Table};
-use crate::{Position, Positions};
 use std::path::{Path, PathBuf};
 
 /// What the input files are.
@@ -81,6 +80,9 @@ fn guess(path: &Path, log: &LogFormat, log_only: Option<&str>) -> Result<(InputK
     if let Some(option) = log_only {
         return Ok((InputKind::Log, format!("{option} was given")));
     }
+    if let Some(format) = crate::io::read::recognise(path)? {
+        return Ok((InputKind::Log, format!("it is a {}", format.name())));
+    }
     let head = Table::read_head(path, &log.read_options())?;
     if !head.has_header {
         return Ok((InputKind::Log, "it has no header".into()));
@@ -114,43 +116,19 @@ fn guess(path: &Path, log: &LogFormat, log_only: Option<&str>) -> Result<(InputK
     ))
 }
 
-/// One position per file of `inputs`, each a static pose: the mean and standard error of its
-/// samples. A pose whose samples are not still is an error naming the file; without times
-/// (no time column and no --rate) stillness cannot be judged, which is said.
-pub(super) fn poses(inputs: &[PathBuf], how: &LogFormat, say: &mut Messages) -> Result<Positions> {
-    let mut items = Vec::with_capacity(inputs.len());
-    let mut unchecked = Vec::new();
-    for path in inputs {
-        let (log, preamble) = crate::io::log::read_log_noted(path, how)?;
-        if let Some(note) = preamble.note(&log.file) {
-            say.warn(note);
-        }
-        if log.len() < 2 {
-            return Err(Error::File {
-                file: log.file.clone(),
-                message: "a pose needs at least two samples".into(),
-            });
-        }
-        if log.t.is_some() {
-            check_log_static(&log, &StillnessOptions::default())
-                .map_err(|e| Error::Data(format!("{e} — each file must hold one static pose")))?;
-        } else {
-            unchecked.push(log.file.clone());
-        }
-        let (n, se) = crate::detect::mean_and_se(&log.accel);
-        items.push(Position {
-            n,
-            se: Some(se),
-            known: None,
-        });
+/// One position per file of `inputs`, each a static pose ([`crate::io::poses`]), with known
+/// orientations from `orientations` or the file names; its notes said.
+pub(super) fn poses(
+    inputs: &[PathBuf],
+    how: &LogFormat,
+    orientations: &[String],
+    say: &mut Messages,
+) -> Result<Positions> {
+    let poses = crate::io::poses::read_poses(inputs, how, orientations)?;
+    for note in poses.notes {
+        say.warn(note);
     }
-    if !unchecked.is_empty() {
-        say.warn(format!(
-            "stillness not checked for {} (no time column: give --rate HZ to check it)",
-            unchecked.join(", ")
-        ));
-    }
-    Ok(Positions { items })
+    Ok(poses.positions)
 }
 
 /// Reads a positions file with the reading options and their column names.
