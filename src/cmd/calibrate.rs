@@ -172,12 +172,13 @@ pub(crate) struct Show<'a> {
 /// Writes the calibration file (and the plots) of `o` and shows it; returns the file's text.
 pub(crate) fn finish(o: &Outcome, mut outputs: Outputs, show: &Show) -> anyhow::Result<String> {
     if let (true, Some(d)) = (show.verbose, &o.detection) {
-        print_intervals(d);
+        print_intervals(d, &left_out_m_s2(o, d));
     }
     let text = serde_json::to_string_pretty(&o.to_json())? + "\n";
     let mut contents = vec![text.clone()];
     if let (Some(_), Some(d)) = (show.plot, &o.detection) {
-        contents.push(plot_intervals::render(d, o.calibration.g_local)?);
+        let left_out = left_out_m_s2(o, d);
+        contents.push(plot_intervals::render(d, &left_out, o.calibration.g_local)?);
     }
     // The gyroscope's plot, checked with the other outputs when a plot was asked for.
     let gyro_plot = show
@@ -243,6 +244,17 @@ fn print_summary(o: &Outcome) {
         "{} fit of {} on {} positions: σ = {:.3e} g², RMS(|a|-1) = {:.3e} g",
         cal.fit.method, cal.model, cal.fit.positions, cal.fit.sigma, cal.fit.residual_rms_g
     );
+    if let Some(accuracy) = &cal.fit.accuracy {
+        let raw_per_g = cal.coefficients.k().mean();
+        for line in accuracy.summary_lines(
+            cal.fit.residual_rms_g,
+            &cal.output_unit,
+            raw_per_g,
+            cal.g_local,
+        ) {
+            println!("  {line}");
+        }
+    }
     for k in 0..COUNT {
         let note = if cal.fixed.contains(&k) {
             "fixed"
@@ -301,8 +313,18 @@ fn print_gyro_summary(out: &Option<GyroOutcome>) {
         .for_each(|l| println!("{l}"));
 }
 
-/// `--verbose`: one line per static interval and one per k tried, on stderr.
-fn print_intervals(d: &Detection) {
+/// The leave-one-position-out prediction of each interval's |a| − g (m/s²), where there is one.
+fn left_out_m_s2(o: &Outcome, d: &Detection) -> Vec<Option<f64>> {
+    let g = o.calibration.g_local;
+    match &o.calibration.fit.accuracy {
+        Some(acc) => acc.loo_g.iter().map(|v| v.map(|v| v * g)).collect(),
+        None => vec![None; d.intervals.len()],
+    }
+}
+
+/// `--verbose`: one line per static interval (with its leave-one-out prediction `left_out`) and
+/// one per k tried, on stderr.
+fn print_intervals(d: &Detection, left_out: &[Option<f64>]) {
     let gyro = d
         .gyro_reference
         .map_or(String::new(), |g| format!(", gyroscope {g:.3e}"));
@@ -316,7 +338,7 @@ fn print_intervals(d: &Detection) {
         let (m, se) = (iv.mean, iv.se);
         eprintln!(
             "  {:>3} {:>9.3}–{:<9.3} s {:>6} samples  mean ({:+.6}, {:+.6}, {:+.6}) ± \
-             ({:.1e}, {:.1e}, {:.1e})  before {:+.5}  after {:+.6}",
+             ({:.1e}, {:.1e}, {:.1e})  before {:+.5}  after {:+.6}  left out {}",
             j + 1,
             iv.t_start,
             iv.t_end,
@@ -328,7 +350,8 @@ fn print_intervals(d: &Detection) {
             se.y,
             se.z,
             d.before_m_s2[j],
-            d.after_m_s2[j]
+            d.after_m_s2[j],
+            left_out[j].map_or("-".into(), |v| format!("{v:+.6}"))
         );
     }
     for t in &d.trials {

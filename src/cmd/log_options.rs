@@ -59,7 +59,8 @@ pub struct LogOptions {
     /// when the 1 s window finds fewer than 12 distinct orientations.
     #[arg(long = "min-rest")]
     pub(crate) min_rest: Option<f64>,
-    /// Draw |a| − g of every interval before and after calibration into this SVG file.
+    /// Draw |a| − g of every interval before and after calibration, and as predicted with the
+    /// interval left out, into this SVG file.
     #[arg(long)]
     pub(crate) plot: Option<PathBuf>,
     /// Print one line per static interval.

@@ -1,14 +1,15 @@
 //! `accelcal calibrate LOG --plot F.svg`: |a| − g of every static interval before and after
-//! calibration, and beside it the gyroscope's direction error per pair of rests, drawn with the
-//! shared chart code.
+//! calibration and as predicted with it left out, and beside it the gyroscope's direction error
+//! per pair of rests, drawn with the shared chart code.
 
 use crate::plot::{Chart, Mark, Series, render_svg};
 use accelcal::gyro::GyroOutcome;
 use accelcal::pipeline::Detection;
 use std::path::{Path, PathBuf};
 
-/// The SVG of |a| − g (m/s²) per interval, before and after, against the interval's mid time.
-pub fn render(d: &Detection, g_local: f64) -> anyhow::Result<String> {
+/// The SVG of |a| − g (m/s²) per interval, before and after, and by the fit without it where it
+/// has one (`left_out`, m/s²), against the interval's mid time.
+pub fn render(d: &Detection, left_out: &[Option<f64>], g_local: f64) -> anyhow::Result<String> {
     let (before, after) = (&d.before_m_s2, &d.after_m_s2);
     let mid: Vec<f64> = d
         .intervals
@@ -19,7 +20,17 @@ pub fn render(d: &Detection, g_local: f64) -> anyhow::Result<String> {
         title: format!("|a| − g per static interval (g = {g_local} m/s²)"),
         x_label: "interval mid time (s)".into(),
         y_label: "|a| − g (m/s²)".into(),
-        series: before_after(&mid, [("raw", before), ("calibrated", after)]),
+        series: before_after(&mid, [("raw", before), ("calibrated", after)])
+            .into_iter()
+            .chain([Series::new(
+                "calibrated without it",
+                mid.iter()
+                    .zip(left_out)
+                    .filter_map(|(&t, v)| v.map(|v| (t, v)))
+                    .collect(),
+                Mark::LinePoints,
+            )])
+            .collect(),
         log_y: false,
         markers: Vec::new(),
     })

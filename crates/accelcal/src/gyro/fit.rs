@@ -360,6 +360,9 @@ pub struct AccelUncertainty {
     pub free: Vec<usize>,
     /// Their covariance (canonical units).
     pub covariance: DMatrix<f64>,
+    /// The model error τ of each rest's |a| (g, docs/model.md): taken as the same per axis, it
+    /// moves each rest's gravity direction by τ rad per component, like its noise.
+    pub tau_g: f64,
 }
 
 /// The covariance of the nine parameters that the accelerometer's uncertainty causes,
@@ -485,10 +488,12 @@ pub fn fit_rotations(
     let ones = vec![1.0; pairs.len()];
     let first = linearize(&pairs, start, &ones)
         .ok_or_else(|| Error::Data("the gyroscope's start scale is singular".into()))?;
+    // The accelerometer's model error τ (docs/model.md) moves both rests' directions.
+    let tau2 = accel.map_or(0.0, |a| a.tau_g * a.tau_g);
     let sigmas: Vec<f64> =
         pair_variances(rests, motions, rate_var, track, &start.scale, &first.dr_db)
             .into_iter()
-            .map(f64::sqrt)
+            .map(|v| (v + 2.0 * tau2).sqrt())
             .collect();
     // Noise-free data have no σ: equal weights then.
     let weighted = sigmas.iter().all(|s| *s > 0.0 && s.is_finite());

@@ -326,7 +326,8 @@ pub struct Detection {
     pub dropped: Vec<(Interval, DropReason)>,
     /// Every k tried.
     pub trials: Vec<KTrial>,
-    /// Σz²/(m − p) of the fit (about 1 for static data the model describes).
+    /// Σz²/(m − p) of the fit with the intervals' noise alone (about 1 for static data whose
+    /// only error is that noise; the model error τ is in the calibration's `fit.accuracy`).
     pub chi2: f64,
     /// ς_ref of the accelerometer (sensor units²).
     pub reference: f64,
