@@ -63,11 +63,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     // The calibrated values go in place, under the input's own names (acc_x stays acc_x).
-    let roles = find_roles(&table.file, &table.columns)?;
+    let roles = find_roles(&table.file, &table.columns, false)?;
     let name = |c: usize| table.columns[c].clone();
+    let accel_columns = roles.accel.unwrap_or_default();
     let mut replaced: Vec<(String, Vec<f64>)> =
-        roles.accel.iter().map(|&c| name(c)).zip(accel).collect();
-    match (gyro_rates(&a.calibration, &log, a.followed_bias)?, roles.gyro) {
+        accel_columns.iter().map(|&c| name(c)).zip(accel).collect();
+    match (
+        gyro_rates(&a.calibration, &log, a.followed_bias)?,
+        roles.gyro,
+    ) {
         (Some(w), Some(cols)) => {
             for (axis, &c) in cols.iter().enumerate() {
                 replaced.push((name(c), w.iter().map(|v| v[axis]).collect()));

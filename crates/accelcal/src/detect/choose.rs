@@ -210,7 +210,7 @@ struct Best {
 
 /// Detects at every k and fits `model` where the intervals hold at least `needed` distinct
 /// orientations. Of the fits, the one whose poses cover the most of the six axis directions
-/// (±x, ±y, ±z) wins, and among those the smallest normalized cost Σδ²/(m − p): a k that
+/// (±x, ±y, ±z) wins, and among those the smallest cost (`loo_cost`): a k that
 /// drops the only pose near an axis loses what fixes that axis's scale factor and bias apart,
 /// however well its fewer poses agree. The rule asks nothing of how the cost is computed.
 fn search(
@@ -221,7 +221,6 @@ fn search(
     fixed_values: &Coefficients,
     units: &Units,
 ) -> Search {
-    let p = model.dim().min(Model::Gauge12.dim());
     let mut trials = Vec::with_capacity(opts.ks.len());
     let mut best: Option<((usize, f64), Best)> = None;
     let mut most: Vec<Interval> = Vec::new();

@@ -76,7 +76,7 @@ fn layout_from_names(names: &[String], width: usize, raw_prefix: bool) -> Result
         .iter()
         .map(|n| if n == "-" { String::new() } else { n.clone() })
         .collect();
-    let roles = find_roles(STREAM, &names).map_err(|e| match e {
+    let roles = find_roles(STREAM, &names, false).map_err(|e| match e {
         crate::Error::File { message, .. } => message,
         other => other.to_string(),
     })?;
@@ -84,7 +84,8 @@ fn layout_from_names(names: &[String], width: usize, raw_prefix: bool) -> Result
         width,
         raw_prefix,
         t: roles.t,
-        accel: roles.accel,
+        // find_roles without gyro_only requires the accelerometer's columns.
+        accel: roles.accel.ok_or("no accelerometer columns (ax, ay, az)")?,
         gyro: roles.gyro,
     })
 }
