@@ -109,10 +109,10 @@ fn px4_ids_slot_and_vehicle() {
     }
     assert!(text.contains("42\t1\tCAL_GYRO1_XOFF\t"), "{text}");
     assert!(!stderr(&o).contains("--device-id"), "{}", stderr(&o));
-    // imu0's scales are within 0.01 of 1: the note for PX4 v1.12–v1.14.0-beta2 (the
-    // issue's 9.19 mg instead of 6.05 mg).
+    // imu0's scales are within 0.01 of 1: the note for PX4 v1.12–v1.14.0-beta2 (the issue's
+    // 9.19 mg instead of 6.05 mg, from the calibration before the model-error weights).
     assert!(
-        stderr(&o).contains("up to 9.19 mg instead of 6.05 mg"),
+        stderr(&o).contains("up to 9.14 mg instead of 6.01 mg"),
         "{}",
         stderr(&o)
     );

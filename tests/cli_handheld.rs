@@ -60,9 +60,11 @@ fn the_before_figure_of_a_log_in_counts_uses_the_nominal_scale() {
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The intervals' line (the leave-one-out line says "RMS of |a| − g" too).
     let before: f64 = out
-        .split("RMS of |a| − g ")
+        .split("static intervals (k = ")
         .nth(1)
+        .and_then(|s| s.split("RMS of |a| − g ").nth(1))
         .and_then(|s| s.split(' ').next())
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("{out}"));

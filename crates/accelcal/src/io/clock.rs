@@ -75,13 +75,15 @@ fn shown_rate(hz: f64) -> String {
 
 /// The clock of a log of `samples` samples from its time column `t` (in the file's unit) and
 /// the rate given by the user (`--rate`, Hz), which replaces the column when both are there.
-/// `lines` numbers the samples for messages.
+/// `lines` numbers the samples for messages. `in_seconds`: the column is known to be in
+/// seconds (a recorder's stamps), so its unit is not guessed from its steps.
 pub fn sample_times(
     file: &str,
     lines: &LineNumbers,
     t: Option<Vec<f64>>,
     rate: Option<f64>,
     samples: usize,
+    in_seconds: bool,
 ) -> Result<Clock> {
     let even = |rate: f64| Some((0..samples).map(|j| j as f64 / rate).collect());
     match (t, rate) {
@@ -105,13 +107,18 @@ pub fn sample_times(
                 notes,
             })
         }
-        (Some(t), None) => time_column(file, lines, t),
+        (Some(t), None) => time_column(file, lines, t, in_seconds),
         (None, None) => Ok(Clock::default()),
     }
 }
 
 /// The clock of a time column: its unit found and converted, a bursty clock re-timed.
-fn time_column(file: &str, lines: &LineNumbers, mut t: Vec<f64>) -> Result<Clock> {
+fn time_column(
+    file: &str,
+    lines: &LineNumbers,
+    mut t: Vec<f64>,
+    in_seconds: bool,
+) -> Result<Clock> {
     let not_increasing = |j: usize| Error::Input {
         file: file.to_string(),
         line: lines.get(j),
@@ -147,7 +154,11 @@ fn time_column(file: &str, lines: &LineNumbers, mut t: Vec<f64>) -> Result<Clock
     // The step that says the unit: the mean for a bursty clock (its median is a packet's
     // inner spacing), else the median (robust to the odd gap).
     let step = if bursty { mean } else { median };
-    let (unit, seconds) = time_unit(file, step)?;
+    let (unit, seconds) = if in_seconds {
+        UNITS[0]
+    } else {
+        time_unit(file, step)?
+    };
     if seconds != 1.0 {
         t.iter_mut().for_each(|x| *x *= seconds);
         notes.push(format!(
@@ -267,7 +278,7 @@ mod tests {
     fn clock(t: Vec<f64>) -> Result<Clock> {
         let lines = LineNumbers::consecutive(1, t.len());
         let n = t.len();
-        sample_times("l.txt", &lines, Some(t), None, n)
+        sample_times("l.txt", &lines, Some(t), None, n, false)
     }
 
     #[test]
@@ -312,7 +323,15 @@ mod tests {
     #[test]
     fn rate_replaces_a_time_column_with_a_note() {
         let lines = LineNumbers::consecutive(1, 3);
-        let c = sample_times("l.txt", &lines, Some(vec![0.0, 0.5, 1.0]), Some(100.0), 3).unwrap();
+        let c = sample_times(
+            "l.txt",
+            &lines,
+            Some(vec![0.0, 0.5, 1.0]),
+            Some(100.0),
+            3,
+            false,
+        )
+        .unwrap();
         assert_eq!(c.t, Some(vec![0.0, 0.01, 0.02]));
         assert!(!c.timed && c.notes[0].contains("--rate 100 Hz replaces"));
     }

@@ -442,6 +442,7 @@ fn read_rows(path: &Path, how: &LogFormat, gyro_only: bool) -> Result<(Log, Prea
         roles.gyro.map(|_| rows.gyro),
         rows.lines,
         how.rate,
+        false,
     )?;
     Ok((log, preamble))
 }
@@ -456,7 +457,15 @@ pub fn log_from_table(table: &mut Table, how: &LogFormat) -> Result<Log> {
     let t = roles.t.map(|c| table.numeric_at(c)).transpose()?;
     let accel = table.vectors_at(roles.accel.expect("find_roles requires an accelerometer"))?;
     let gyro = roles.gyro.map(|g| table.vectors_at(g)).transpose()?;
-    assemble(&table.file, t, accel, gyro, table.lines().clone(), how.rate)
+    assemble(
+        &table.file,
+        t,
+        accel,
+        gyro,
+        table.lines().clone(),
+        how.rate,
+        false,
+    )
 }
 
 /// The log from its columns: times from the time column or the rate, checked (io/clock.rs).
@@ -467,6 +476,7 @@ pub(crate) fn assemble(
     gyro: Option<Vec<Vector3<f64>>>,
     lines: LineNumbers,
     rate: Option<f64>,
+    t_in_seconds: bool,
 ) -> Result<Log> {
     let samples = lines.len();
     if samples == 0 {
@@ -475,7 +485,7 @@ pub(crate) fn assemble(
             message: "the log has no samples".into(),
         });
     }
-    let clock = super::clock::sample_times(file, &lines, t, rate, samples)?;
+    let clock = super::clock::sample_times(file, &lines, t, rate, samples, t_in_seconds)?;
     Ok(Log {
         file: file.to_string(),
         t: clock.t,

@@ -55,10 +55,8 @@ pub struct Source {
 /// The format of `path` from its first bytes, None for a text log.
 pub fn recognise(path: &Path) -> Result<Option<Recorded>> {
     let mut head = [0u8; 16];
-    let mut f = std::fs::File::open(path).map_err(|error| Error::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    // The text reader's open: a device or FIFO is refused before a read could block on it.
+    let (mut f, _) = super::table::open(path)?;
     let mut n = 0;
     // A short file (or a pipe) may give its first bytes in pieces.
     while n < head.len() {
@@ -185,7 +183,15 @@ impl Samples {
             });
         }
         let lines = LineNumbers::consecutive(1, self.accel.len());
-        let log = super::log::assemble(&file, Some(self.t), self.accel, self.gyro, lines, None)?;
+        let log = super::log::assemble(
+            &file,
+            Some(self.t),
+            self.accel,
+            self.gyro,
+            lines,
+            None,
+            true,
+        )?;
         let source = Source {
             format,
             said: self.said,

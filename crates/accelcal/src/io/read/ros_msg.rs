@@ -81,6 +81,8 @@ fn imu_body(b: &[u8], at: usize, sec: i64, nsec: u32) -> Option<Imu> {
         |at: usize| -> Option<Vector3<f64>> { Some(Vector3::new(f(at)?, f(at + 8)?, f(at + 16)?)) };
     let gyro_at = at + QUATERNION + COVARIANCE;
     let accel_at = gyro_at + VECTOR + COVARIANCE;
+    // A message cut anywhere, even in the covariance read last of all, is not a sample.
+    b.get(at..accel_at + VECTOR + COVARIANCE)?;
     if nsec >= 1_000_000_000 {
         return None;
     }
