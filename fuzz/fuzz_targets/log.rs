@@ -28,6 +28,7 @@ fuzz_target!(|data: &[u8]| {
         columns: Vec::new(),
         rate,
         skip_rows,
+        ..LogFormat::default()
     };
     match read_log(&path, &how) {
         Ok(log) => {

@@ -64,7 +64,7 @@ def calibrate(
     t: Optional[ArrayLike] = None,
     rate: Optional[float] = None,
     unit: str = "pulse",
-    g: float = 9.80655,
+    g: float | None = None,
     gyro_unit: str = "auto",
     model: str = "auto",
     method: str = "lm",

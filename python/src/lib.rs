@@ -4,6 +4,7 @@
 
 use accelcal::coefficients::NAMES;
 use accelcal::detect::Interval;
+use accelcal::gravity::GravitySource;
 use accelcal::gyro::GyroCalibration;
 use accelcal::io::calibration_file::{
     gyro_to_json, parse_calibration, parse_gyroscope, read_calibration, read_gyroscope, to_json,
@@ -313,7 +314,7 @@ fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
 
 /// Calibrates from a raw log (default) or from position means (`positions=True`).
 #[pyfunction]
-#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=G_LOCAL, gyro_unit="auto", model="auto", method="lm", positions=false))]
+#[pyo3(signature = (acc, *, gyro=None, t=None, rate=None, unit="pulse", g=None, gyro_unit="auto", model="auto", method="lm", positions=false))]
 #[allow(clippy::too_many_arguments)]
 fn calibrate<'py>(
     py: Python<'py>,
@@ -322,7 +323,7 @@ fn calibrate<'py>(
     t: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
     rate: Option<f64>,
     unit: &str,
-    g: f64,
+    g: Option<f64>,
     gyro_unit: &str,
     model: &str,
     method: &str,
@@ -352,11 +353,17 @@ fn calibrate<'py>(
         let t = t.map(|t| t.as_array().to_vec());
         Source::Log(log_of(acc, gyro, t, rate)?)
     };
+    // Recorded in the file as the command records it: given, or the default.
+    let (g, g_source) = match g {
+        Some(g) => (g, GravitySource::Given),
+        None => (G_LOCAL, GravitySource::Default),
+    };
     let options = Options {
         units: Units {
             output_unit: unit.to_string(),
             g_local: g,
         },
+        g_source: Some(g_source),
         model,
         method: Some(method),
         gyro: GyroSettings {

@@ -213,7 +213,8 @@ def test_gyroscope_with_the_accelerometer_equals_the_command(tmp_path):
 
 def test_every_export_target():
     raw = simulated_log(seed=21)
-    cal = accelcal.calibrate(raw, rate=RATE, unit="m/s^2", g=9.81)
+    # The simulated readings are in g (|a| ≈ 1 at rest): a unit of m/s² is refused.
+    cal = accelcal.calibrate(raw, rate=RATE, unit="g", g=9.81)
     header = cal.export("c")
     assert "accelcal_apply" in header
     for target in ["imutk", "kalibr", "px4", "ardupilot", "fusion"]:
