@@ -165,6 +165,9 @@ fn log_of(
 struct PyCalibration {
     inner: Calibration,
     gyro: Option<GyroCalibration>,
+    /// The file's `g_source` (where g came from), kept so that `to_json` writes the file the
+    /// command writes.
+    g_source: Option<serde_json::Value>,
 }
 
 #[pymethods]
@@ -272,7 +275,10 @@ impl PyCalibration {
 
     /// The calibration file's text, exactly as `accelcal calibrate` writes it.
     fn to_json(&self) -> PyResult<String> {
-        let v = to_json_with_gyro(&self.inner, self.gyro.as_ref());
+        let mut v = to_json_with_gyro(&self.inner, self.gyro.as_ref());
+        if let Some(source) = &self.g_source {
+            v["g_source"] = source.clone();
+        }
         Ok(serde_json::to_string_pretty(&v).map_err(error)? + "\n")
     }
 
@@ -282,7 +288,12 @@ impl PyCalibration {
         let inner = parse_calibration("<text>", text).map_err(error)?;
         let v: serde_json::Value = serde_json::from_str(text).map_err(error)?;
         let gyro = parse_gyroscope("<text>", &v).map_err(error)?;
-        Ok(PyCalibration { inner, gyro })
+        let g_source = v.get("g_source").cloned();
+        Ok(PyCalibration {
+            inner,
+            gyro,
+            g_source,
+        })
     }
 
     /// The text of the accelerometer's export for `target`: "imutk" (imu_tk .calib),
@@ -309,7 +320,16 @@ impl PyCalibration {
 fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
     let inner = read_calibration(&path).map_err(error)?;
     let gyro = read_gyroscope(&path).map_err(error)?;
-    Ok(PyCalibration { inner, gyro })
+    // The file was read and checked just above; its `g_source` is kept as it is.
+    let g_source = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
+        .and_then(|v| v.get("g_source").cloned());
+    Ok(PyCalibration {
+        inner,
+        gyro,
+        g_source,
+    })
 }
 
 /// Calibrates from a raw log (default) or from position means (`positions=True`).
@@ -376,6 +396,7 @@ fn calibrate<'py>(
     Ok(PyCalibration {
         inner: outcome.calibration,
         gyro: outcome.gyroscope.map(|g| g.calibration),
+        g_source: outcome.g_source.map(|s| s.to_json()),
     })
 }
 
