@@ -287,6 +287,82 @@ fn turning(sums: &WindowSums, bias: &Vector3<f64>, sd: &Vector3<f64>, limit: f64
     (0..3).any(|a| (mean[a] - bias[a]).abs() > limit * sd[a].max(f64::MIN_POSITIVE))
 }
 
+/// What the detector's passes over a log share: the log, its gaps (indices of the samples
+/// after one), the main window's half length (samples) and the options.
+struct Passes<'a> {
+    log: &'a Log,
+    gaps: &'a [usize],
+    half: usize,
+    opts: &'a DetectOptions,
+    rest: &'a RestNoise,
+}
+
+impl Passes<'_> {
+    /// The gyroscope's levels over the main window, when the log has one: its ς reference is
+    /// the rest noise's, or without a given initial rest the median ς over every sample quiet
+    /// in the accelerometer's `accel` (the gyroscope's noise varies between rests far more
+    /// than the accelerometer's).
+    fn gyro_levels(&self, accel: &Activity) -> Result<Option<Levels>> {
+        let (Some(g), Some(sd)) = (&self.log.gyro, &self.rest.gyro_sd) else {
+            return Ok(None);
+        };
+        if self.rest.gyro_bias.is_none() {
+            return Ok(None);
+        }
+        let mut reference = sd.component_mul(sd).norm().max(f64::MIN_POSITIVE);
+        if self.opts.init_static_s.is_none() {
+            let k_min = self.opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
+            // At most a million samples of it: the median needs no more, and a long log then
+            // costs no memory per sample here.
+            let stride = (self.log.len() / 1_000_000).max(1);
+            let mut rests: Vec<f32> = Vec::new();
+            sliding(g, self.half, self.gaps, |i, sums| {
+                if i.is_multiple_of(stride) && f64::from(accel.sigma[i]) < k_min * accel.reference {
+                    rests.push(window_sigma(sums));
+                }
+            });
+            if let Some(r) = quantile(rests, 0.5).filter(|r| *r > 0.0) {
+                reference = r;
+            }
+        }
+        Ok(Some(Levels::new(
+            g,
+            self.half,
+            self.gaps,
+            &self.opts.ks,
+            reference,
+        )?))
+    }
+
+    /// The accelerometer's levels over the window of the shortest rest `min_rest` (s) at the
+    /// median step `dt`, when that window is shorter than the main one; a window the
+    /// gyroscope sees turning (beyond its finite GYRO_K limit) is quiet at no k.
+    fn short_levels(&self, reference: f64, dt: f64, min_rest: f64) -> Result<Option<Short>> {
+        let short_half = ((min_rest / dt / 2.0).round() as usize).max(1);
+        if short_half >= self.half {
+            return Ok(None);
+        }
+        let (log, opts) = (self.log, self.opts);
+        let mut levels = Levels::new(&log.accel, short_half, self.gaps, &opts.ks, reference)?;
+        if let (Some(g), Some(bias), Some(sd)) =
+            (&log.gyro, &self.rest.gyro_bias, &self.rest.gyro_sd)
+            && opts.stillness.gyro_k.is_finite()
+        {
+            let none = levels.ks.len() as u8;
+            sliding(g, short_half, self.gaps, |i, sums| {
+                if turning(sums, bias, sd, opts.stillness.gyro_k) {
+                    levels.level[i] = none;
+                }
+            });
+        }
+        Ok(Some(Short {
+            levels,
+            half: short_half,
+            min_samples: ((min_rest / dt).round() as usize).max(4),
+        }))
+    }
+}
+
 /// The second look for brief pauses: the accelerometer's activity over a window of the
 /// shortest rest (and no turn in it), searched only where the main window found nothing.
 #[derive(Clone, Debug)]
@@ -441,69 +517,38 @@ impl<'a> Detector<'a> {
                 .norm()
                 .max(ROUNDING_FLOOR * rest.one_g * rest.one_g),
         };
-        let gyro = match (&log.gyro, &rest.gyro_bias, &rest.gyro_sd) {
-            (Some(g), Some(bias), Some(sd)) => {
-                // A window that turns faster than GYRO_K rest deviations is not quiet at any k.
-                // An infinite limit (the pipeline's accelerometer detection, which leaves that
-                // test to the gyroscope's fit) marks none: the pass over the log is skipped.
-                if opts.stillness.gyro_k.is_finite() {
-                    sliding(g, half, &gaps, |i, sums| {
-                        if turning(sums, bias, sd, opts.stillness.gyro_k) {
-                            accel.sigma[i] = f32::INFINITY;
-                        }
-                    });
+        // A window that turns faster than GYRO_K rest deviations is not quiet at any k. An
+        // infinite limit (the pipeline's accelerometer detection, which leaves that test to
+        // the gyroscope's fit) marks none: the pass over the log is skipped.
+        if let (Some(g), Some(bias), Some(sd)) = (&log.gyro, &rest.gyro_bias, &rest.gyro_sd)
+            && opts.stillness.gyro_k.is_finite()
+        {
+            sliding(g, half, &gaps, |i, sums| {
+                if turning(sums, bias, sd, opts.stillness.gyro_k) {
+                    accel.sigma[i] = f32::INFINITY;
                 }
-                let mut reference = sd.component_mul(sd).norm().max(f64::MIN_POSITIVE);
-                if opts.init_static_s.is_none() {
-                    // The gyroscope's noise varies between rests far more than the
-                    // accelerometer's: its ς reference is its median over every quiet sample.
-                    let k_min = opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
-                    // At most a million samples of it: the median needs no more, and a long
-                    // log then costs no memory per sample here.
-                    let stride = (n / 1_000_000).max(1);
-                    let mut rests: Vec<f32> = Vec::new();
-                    sliding(g, half, &gaps, |i, sums| {
-                        if i.is_multiple_of(stride)
-                            && f64::from(accel.sigma[i]) < k_min * accel.reference
-                        {
-                            rests.push(window_sigma(sums));
-                        }
-                    });
-                    if let Some(r) = quantile(rests, 0.5).filter(|r| *r > 0.0) {
-                        reference = r;
-                    }
-                }
-                Some(Levels::new(g, half, &gaps, &opts.ks, reference)?)
-            }
-            _ => None,
-        };
+            });
+        }
         let min_rest = opts.min_rest_s.unwrap_or(MIN_REST_S);
         if !(min_rest > 0.0) {
             return Err(Error::Data(format!(
                 "the shortest rest must be a positive number of seconds, not {min_rest}"
             )));
         }
-        let short_half = ((min_rest / dt / 2.0).round() as usize).max(1);
-        let short = if short_half < half {
-            let mut levels = Levels::new(&log.accel, short_half, &gaps, &opts.ks, accel.reference)?;
-            if let (Some(g), Some(bias), Some(sd)) = (&log.gyro, &rest.gyro_bias, &rest.gyro_sd)
-                && opts.stillness.gyro_k.is_finite()
-            {
-                let none = levels.ks.len() as u8;
-                sliding(g, short_half, &gaps, |i, sums| {
-                    if turning(sums, bias, sd, opts.stillness.gyro_k) {
-                        levels.level[i] = none;
-                    }
-                });
-            }
-            Some(Short {
-                levels,
-                half: short_half,
-                min_samples: ((min_rest / dt).round() as usize).max(4),
-            })
-        } else {
-            None
+        // The gyroscope's levels and the short window's are independent passes over the log:
+        // on two cores at once.
+        let passes = Passes {
+            log,
+            gaps: &gaps,
+            half,
+            opts,
+            rest: &rest,
         };
+        let (gyro, short) = rayon::join(
+            || passes.gyro_levels(&accel),
+            || passes.short_levels(accel.reference, dt, min_rest),
+        );
+        let (gyro, short) = (gyro?, short?);
         let mut extremes = [(0.0, 0.0); 3];
         for (axis, e) in extremes.iter_mut().enumerate() {
             *e = log

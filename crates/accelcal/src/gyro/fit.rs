@@ -253,15 +253,18 @@ pub fn direction_errors_at_scale(
     errors_by(rests, motions, bias, |z| z * s)
 }
 
-/// Each pair's direction error (deg) when its step z = (raw − `bias`)·dt turns by `to_rad(z)`.
+/// Each pair's direction error (deg) when its step z = (raw − `bias`)·dt turns by `to_rad(z)`
+/// (pairs in parallel: the start scale's search integrates every turn at many scales; the
+/// result does not depend on the thread count).
 fn errors_by(
     rests: &[Rest],
     motions: &[Motion],
     bias: &Vector3<f64>,
-    to_rad: impl Fn(Vector3<f64>) -> Vector3<f64> + Copy,
+    to_rad: impl Fn(Vector3<f64>) -> Vector3<f64> + Copy + Sync,
 ) -> Vec<f64> {
+    use rayon::prelude::*;
     motions
-        .iter()
+        .par_iter()
         .map(|mo| {
             angle_deg(
                 &(rotation(mo.increments(bias).map(to_rad)).transpose() * rests[mo.from].up),

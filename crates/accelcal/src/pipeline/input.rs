@@ -148,20 +148,22 @@ pub(super) fn positions(
     )
 }
 
-/// Adds the gyroscope of a second file `path` to `log`, read with the same layout options:
+/// Adds the gyroscope of a second file `path` to `log` (`read`: its log, read with the same
+/// layout options by [`read_beside_while`]):
 /// its gyroscope columns when its header names them (`t,wx,wy,wz`, or any alias), else its
 /// first three value columns (imu_tk's headerless `t wx wy wz`, read as ax, ay, az by their
 /// position); the two must have the same timestamps.
-pub(super) fn with_gyro_log(mut log: Log, path: &Path, how: &LogFormat) -> Result<Log> {
-    let other = read_beside(&log, path, how, "gyroscope")?;
+pub(super) fn with_gyro_log(mut log: Log, path: &Path, read: Result<Log>) -> Result<Log> {
+    let other = checked_beside(&log, path, read?, "gyroscope")?;
     log.gyro = Some(beside(other.accel, other.gyro, path)?);
     Ok(log)
 }
 
-/// Adds the magnetometer of a second file `path` to `log`: its `mx, my, mz` columns, or else
+/// Adds the magnetometer of a second file `path` to `log` (`read` as for [`with_gyro_log`]):
+/// its `mx, my, mz` columns, or else
 /// its first three value columns; the two must have the same timestamps.
-pub(super) fn with_mag_log(mut log: Log, path: &Path, how: &LogFormat) -> Result<Log> {
-    let other = read_beside(&log, path, how, "magnetometer")?;
+pub(super) fn with_mag_log(mut log: Log, path: &Path, read: Result<Log>) -> Result<Log> {
+    let other = checked_beside(&log, path, read?, "magnetometer")?;
     log.mag = Some(beside(other.accel, other.mag, path)?);
     Ok(log)
 }
@@ -183,9 +185,28 @@ fn beside(
     }
 }
 
-/// The log of `path`, checked to have the timestamps of `log` (it holds the `what`).
-fn read_beside(log: &Log, path: &Path, how: &LogFormat, what: &str) -> Result<Log> {
-    let (other, _) = read_sensor_log(path, how)?;
+/// The logs of the second files `paths` (`--gyro-log`, `--mag-log`), each read on a thread of
+/// its own while `main` (which reads the first log) runs: the files are independent, so on a
+/// machine of several cores the reading takes the time of the longest file instead of the sum
+/// (issue 20's timing). What each read gives is looked at only where it was looked at before,
+/// after the first log, so the errors come in the same order.
+pub(super) fn read_beside_while<R>(
+    paths: [Option<&Path>; 2],
+    how: &LogFormat,
+    main: impl FnOnce() -> R,
+) -> (R, [Option<Result<Log>>; 2]) {
+    std::thread::scope(|s| {
+        let reads = paths
+            .map(|path| path.map(|p| s.spawn(move || read_sensor_log(p, how).map(|(log, _)| log))));
+        let first = main();
+        let logs = reads
+            .map(|read| read.map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))));
+        (first, logs)
+    })
+}
+
+/// The log `other` of `path`, checked to have the timestamps of `log` (it holds the `what`).
+fn checked_beside(log: &Log, path: &Path, other: Log, what: &str) -> Result<Log> {
     let file = path.display().to_string();
     if other.len() != log.len() {
         return Err(Error::File {

@@ -515,9 +515,15 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
     }
     let mut provenance = None;
     let (cal, gyro, mag, method, found) = match (&o.source, kind, &o.sections) {
-        (Source::Log(log), _, _) => log_calibration(o, with_sensors(log.clone(), o)?, say)?,
+        (Source::Log(log), _, _) => {
+            let ((), beside) = input::read_beside_while(beside_paths(o), &o.read, || ());
+            log_calibration(o, with_sensors(log.clone(), o, beside)?, say)?
+        }
         (Source::Files(inputs), InputKind::Log, None) => {
-            let (mut log, preamble) = crate::io::log::read_log_noted(&inputs[0], &o.read)?;
+            let (read, beside) = input::read_beside_while(beside_paths(o), &o.read, || {
+                crate::io::log::read_log_noted(&inputs[0], &o.read)
+            });
+            let (mut log, preamble) = read?;
             if let Some(note) = preamble.note(&log.file) {
                 say.warn(note);
             }
@@ -541,7 +547,7 @@ fn run(o: &Options, say: &mut Messages) -> Result<Parts> {
                 }
             }
             log.notes.iter().for_each(|n| say.warn(n.clone()));
-            let found = log_calibration(o, with_sensors(log, o)?, say)?;
+            let found = log_calibration(o, with_sensors(log, o, beside)?, say)?;
             // The rests the fit used, for the temperature they were recorded at.
             let rests = found.4.as_ref().map_or(&[][..], |d| &d.intervals[..]);
             provenance = preamble
@@ -660,29 +666,41 @@ fn check_options(o: &Options) -> Result<()> {
     Ok(())
 }
 
-/// `log` with the gyroscope of `--gyro-log`, or without any with the gyroscope disabled.
-fn with_gyro(mut log: Log, o: &Options) -> Result<Log> {
+/// The second files that `o` reads beside a log: `--gyro-log`'s and `--mag-log`'s, when their
+/// sensor is enabled.
+fn beside_paths(o: &Options) -> [Option<&std::path::Path>; 2] {
+    [
+        o.gyro.log.as_deref().filter(|_| o.gyro.enabled),
+        o.mag.log.as_deref().filter(|_| o.mag.enabled),
+    ]
+}
+
+/// `log` with the gyroscope of `--gyro-log` (`read`: its log, from
+/// [`input::read_beside_while`]), or without any with the gyroscope disabled.
+fn with_gyro(mut log: Log, o: &Options, read: Option<Result<Log>>) -> Result<Log> {
     if !o.gyro.enabled {
         log.gyro = None;
         return Ok(log);
     }
-    match &o.gyro.log {
-        Some(path) => input::with_gyro_log(log, path, &o.read),
-        None => Ok(log),
+    match (&o.gyro.log, read) {
+        (Some(path), Some(read)) => input::with_gyro_log(log, path, read),
+        _ => Ok(log),
     }
 }
 
 /// `log` with the gyroscope as [`with_gyro`] and the magnetometer of `--mag-log`, or without
-/// any with the magnetometer disabled.
-fn with_sensors(log: Log, o: &Options) -> Result<Log> {
-    let mut log = with_gyro(log, o)?;
+/// any with the magnetometer disabled; `beside` holds the two files' logs, as
+/// [`beside_paths`] names them.
+fn with_sensors(log: Log, o: &Options, beside: [Option<Result<Log>>; 2]) -> Result<Log> {
+    let [gyro, mag] = beside;
+    let mut log = with_gyro(log, o, gyro)?;
     if !o.mag.enabled {
         log.mag = None;
         return Ok(log);
     }
-    match &o.mag.log {
-        Some(path) => input::with_mag_log(log, path, &o.read),
-        None => Ok(log),
+    match (&o.mag.log, mag) {
+        (Some(path), Some(read)) => input::with_mag_log(log, path, read),
+        _ => Ok(log),
     }
 }
 
@@ -807,7 +825,10 @@ fn sections(
         path.display()
     ));
     let (cal, method) = fit_positions(o, &positions, "sections", say)?;
-    let log = with_gyro(log, o)?;
+    let [gyro_read, _] = beside_paths(o);
+    let gyro_read =
+        gyro_read.map(|p| crate::io::log::read_sensor_log(p, &o.read).map(|(log, _)| log));
+    let log = with_gyro(log, o, gyro_read)?;
     if log.mag.is_some() && o.mag.enabled {
         say.warn(
             "the log's magnetometer columns are not calibrated from labelled sections: calibrate it from the raw log without --sections",
@@ -919,9 +940,16 @@ fn gyro_rests(
     say: &mut Messages,
 ) -> Result<LogCalibration> {
     use crate::detect::stillness::check_static_at;
+    use rayon::prelude::*;
+    // Each rest's test is independent: in parallel, kept in the rests' order.
+    let verdicts: Vec<_> = got
+        .intervals
+        .par_iter()
+        .map(|iv| check_static_at(log, iv.start..iv.end, &got.rest, test))
+        .collect();
     let mut kept = Vec::with_capacity(got.intervals.len());
-    for iv in &got.intervals {
-        if check_static_at(log, iv.start..iv.end, &got.rest, test)?.is_ok() {
+    for (iv, verdict) in got.intervals.iter().zip(verdicts) {
+        if verdict?.is_ok() {
             kept.push(*iv);
         }
     }
