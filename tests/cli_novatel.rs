@@ -282,3 +282,41 @@ fn rawimusa_lines_need_the_imu_type_and_rates_come_out_in_si() {
         stderr(&o)
     );
 }
+
+#[test]
+fn an_error_names_the_file_line_past_skipped_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut lines = still_lines(|k, s| {
+        let z = 490_000 + k % 5;
+        format!("RAWIMUSXA,2300,{s:.3};04,26,2300,{s:.9},00000077,{z},-20,30,5,6,7")
+    });
+    // Line 11 fails its CRC and is skipped, another log comes after it, and the sample of
+    // line 302 goes back a second in time: the error names line 302, not sample 300.
+    lines[10] = lines[10].replace(",5,6,7*", ",5,6,8*");
+    lines.insert(
+        20,
+        framed('#', "BESTPOSA,COM1,0,80.0,FINESTEERING;SOL_COMPUTED,SINGLE"),
+    );
+    let back = 345_600.0 + 100.0 / RATE;
+    lines[301] = framed(
+        '%',
+        &format!("RAWIMUSXA,2300,{back:.3};04,26,2300,{back:.9},00000077,490000,-20,30,5,6,7"),
+    );
+    std::fs::write(d.join("still.asc"), lines.concat()).unwrap();
+    let o = accelcal(
+        d,
+        &[
+            "noise",
+            "still.asc",
+            "--gyro-unit",
+            "rad/s",
+            "--out",
+            "n.yaml",
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("still.asc:302: column 't'"), "{err}");
+    assert!(err.contains("does not increase"), "{err}");
+}

@@ -258,6 +258,9 @@ pub struct Samples {
     pub columns: Vec<Column>,
     /// What the user should be warned of (lines skipped for a bad CRC).
     pub notes: Vec<String>,
+    /// The file line of each sample, for a text format (NovAtel ASCII); a binary format's
+    /// samples are numbered by message instead.
+    pub lines: Option<LineNumbers>,
 }
 
 impl Samples {
@@ -279,7 +282,10 @@ impl Samples {
                 ),
             });
         }
-        let lines = LineNumbers::consecutive(1, self.accel.len());
+        let lines = match self.lines {
+            Some(lines) => lines,
+            None => LineNumbers::consecutive(1, self.accel.len()),
+        };
         let mut log = super::log::assemble(
             &file,
             Some(self.t),

@@ -324,6 +324,8 @@ pub fn read(path: &Path, file: &str, how: &LogFormat) -> Result<Samples> {
     let mut logged_type: Option<u32> = None;
     let (mut lines, mut crc_bad, mut first_bad) = (0usize, 0usize, None);
     let mut others: Vec<(String, usize)> = Vec::new();
+    // Other logs and bad lines come between the samples: their errors name the file's line.
+    let mut numbers = super::LineNumbers::default();
     for (k, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line = trim_cr(raw);
         if line.iter().all(u8::is_ascii_whitespace) {
@@ -363,6 +365,7 @@ pub fn read(path: &Path, file: &str, how: &LogFormat) -> Result<Samples> {
         t.push(f64::from(s.week.wrapping_sub(w0)) * 604_800.0 + s.seconds);
         accel.push(s.accel);
         gyro.push(s.gyro);
+        numbers.push(k + 1);
     }
     if crc_bad * 100 > lines {
         return Err(bad(format!(
@@ -470,6 +473,7 @@ pub fn read(path: &Path, file: &str, how: &LogFormat) -> Result<Samples> {
         gyro: Some(gyro),
         said,
         notes,
+        lines: Some(numbers),
         ..Samples::default()
     })
 }

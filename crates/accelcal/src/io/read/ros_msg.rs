@@ -292,6 +292,7 @@ impl Gather {
             device_ids: DeviceIds::default(),
             columns,
             notes: Vec::new(),
+            lines: None,
         })
     }
 }

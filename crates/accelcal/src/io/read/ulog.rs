@@ -628,6 +628,7 @@ impl<'a, R: Read + Seek> Reader<'a, R> {
             device_ids: self.device_ids,
             columns,
             notes: Vec::new(),
+            lines: None,
         })
     }
 
