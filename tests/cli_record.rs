@@ -1031,7 +1031,9 @@ fn a_stream_with_a_magnetometer_calibrates_it() {
     assert!((dip - 62.0).abs() < 0.5, "dip {dip}");
     calibrates_again(d, "x.log", "x.json", &mag_args);
 
-    calibrates(d, stream(&lines), &["--unit", "count", "--no-mag"]);
+    let screen = calibrates(d, stream(&lines), &["--unit", "count", "--no-mag"]);
+    // Nor is the field's coverage shown: it is not calibrated.
+    assert!(!screen.contains("field  "), "{screen}");
     let cal: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
     assert!(cal.get("magnetometer").is_none(), "{cal}");

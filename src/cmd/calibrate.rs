@@ -92,7 +92,8 @@ pub struct MagArgs {
 /// The magnetometer options that `calibrate` and `record` share.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct MagFieldArgs {
-    /// Calibrate without the magnetometer, even when the log has magnetometer columns.
+    /// Calibrate without the magnetometer, even when the log or the stream has magnetometer
+    /// columns (and, in `record`, show no field coverage).
     #[arg(long = "no-mag")]
     pub no_mag: bool,
     /// The magnetometer's raw unit, written to the calibration file: uT, gauss, mG, count, …

@@ -405,7 +405,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         same: 0,
         last_accel: None,
         init_s,
-        field: FieldCoverage::default(),
+        field: (!a.mag.no_mag).then(FieldCoverage::default),
     };
     let (rx, _reader) = read_lines(input);
     let Run {
@@ -798,8 +798,9 @@ struct Session {
     same: usize,
     last_accel: Option<Vec<String>>,
     init_s: f64,
-    /// The magnetometer's coverage of the sphere, shown after each pose.
-    field: FieldCoverage,
+    /// The magnetometer's coverage of the sphere, shown after each pose (None under
+    /// `--no-mag`: the magnetometer is then not calibrated).
+    field: Option<FieldCoverage>,
 }
 
 /// What a session read.
@@ -1020,8 +1021,8 @@ impl Session {
             self.same = 1;
             self.last_accel = Some(accel.to_vec());
         }
-        if let Some(m) = sample.mag {
-            self.field.push(m);
+        if let (Some(m), Some(field)) = (sample.mag, &mut self.field) {
+            field.push(m);
         }
         for event in self.guide.push(t, sample.accel) {
             if matches!(event, Event::RestMoved { .. })
@@ -1040,8 +1041,11 @@ impl Session {
                     + if missing.len() > 4 { ", …" } else { "" }
             });
             screen.event(&event, hint.as_deref());
-            if sample.mag.is_some() && matches!(event, Event::Pose { .. }) {
-                screen.field(&self.field.missing());
+            if let Some(field) = &self.field
+                && sample.mag.is_some()
+                && matches!(event, Event::Pose { .. })
+            {
+                screen.field(&field.missing());
             }
         }
         Ok(self.guide.is_done().then_some(Ended::Done))

@@ -19,6 +19,16 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// A line of a YAML input file (a noise file) is wrong: the message names its key.
+    #[error("{file}:{line}: {message}")]
+    Yaml {
+        /// The file, as the user named it.
+        file: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong with it, and the key it is given for.
+        message: String,
+    },
     /// A whole file is unusable (empty, no header, missing columns).
     #[error("{file}: {message}")]
     File {

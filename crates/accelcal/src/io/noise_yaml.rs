@@ -44,10 +44,9 @@ fn entries<'a>(file: &str, text: &'a str) -> Result<Vec<Entry<'a>>> {
         }
         let indent = body.len() - body.trim_start().len();
         if body[..indent].contains('\t') {
-            return Err(Error::Input {
+            return Err(Error::Yaml {
                 file: file.to_string(),
                 line: i + 1,
-                column: "indentation".into(),
                 message: "YAML does not allow tabs for indentation".into(),
             });
         }
@@ -83,10 +82,9 @@ pub fn noise_value(file: &str, text: &str, key: &str) -> Result<NoiseValue> {
         let mut path: Vec<&str> = parents.iter().map(|p| p.1).collect();
         path.push(e.key);
         if let Some((_, first)) = seen.iter().find(|(p, _)| *p == path) {
-            return Err(Error::Input {
+            return Err(Error::Yaml {
                 file: file.to_string(),
                 line: e.line,
-                column: shown(e.key),
                 message: format!(
                     "the key '{}' is given twice (lines {first} and {}): which one is meant?",
                     shown(&path.join(".")),
@@ -141,12 +139,11 @@ pub fn noise_value(file: &str, text: &str, key: &str) -> Result<NoiseValue> {
             line: e.line,
             imu,
         }),
-        _ => Err(Error::Input {
+        _ => Err(Error::Yaml {
             file: file.to_string(),
             line: e.line,
-            column: key.to_string(),
             message: format!(
-                "'{}' is not a noise value (a finite number ≥ 0)",
+                "key '{key}': '{}' is not a noise value (a finite number ≥ 0)",
                 shown(e.value)
             ),
         }),
@@ -199,7 +196,7 @@ mod tests {
         for v in ["-1", "nan", "x", "1e400", ""] {
             let e = noise_value("f", &format!("a: 1\n{KEY}: {v}\n"), KEY);
             match e {
-                Err(Error::Input { line, .. }) => assert_eq!(line, 2, "{v}"),
+                Err(Error::Yaml { line, .. }) => assert_eq!(line, 2, "{v}"),
                 other => panic!("{v}: {other:?}"),
             }
         }
