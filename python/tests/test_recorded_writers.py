@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from commands import accelcal_bin
+from ros_writers import write_bag, write_mcap
 
 RATE = 100.0
 G = 9.81
@@ -116,69 +117,9 @@ def write_text(path, ns, acc, gyro):
             f.write(",".join(repr(float(v)) for v in [(n - ns[0]) / 1e9, *a, *g]) + "\n")
 
 
-def _imu(ts, n, a, g, header):
-    types = ts.types
-    return types["sensor_msgs/msg/Imu"](
-        header=header(types, int(n)),
-        orientation=types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
-        orientation_covariance=np.array([-1.0] + [0.0] * 8),
-        angular_velocity=types["geometry_msgs/msg/Vector3"](x=g[0], y=g[1], z=g[2]),
-        angular_velocity_covariance=np.zeros(9),
-        linear_acceleration=types["geometry_msgs/msg/Vector3"](x=a[0], y=a[1], z=a[2]),
-        linear_acceleration_covariance=np.zeros(9),
-    )
-
-
 def _latency(ns, seed):
     """Record times 1–3 ms after the stamps: the reader must take the header's."""
     return ns + np.random.default_rng(seed).integers(1_000_000, 3_000_001, len(ns))
-
-
-def write_mcap(folder, ns, acc, gyro, compression):
-    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    ts = get_typestore(Stores.ROS2_HUMBLE)
-
-    def header(types, n):
-        return types["std_msgs/msg/Header"](
-            stamp=types["builtin_interfaces/msg/Time"](sec=n // 10**9, nanosec=n % 10**9),
-            frame_id="imu_link")
-
-    writer = Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP)
-    if compression:
-        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-    with writer:
-        conn = writer.add_connection("/imu/data", "sensor_msgs/msg/Imu", typestore=ts)
-        for n, rec, a, g in zip(ns, _latency(ns, 1), acc, gyro):
-            msg = _imu(ts, n, a, g, header)
-            writer.write(conn, int(rec), ts.serialize_cdr(msg, "sensor_msgs/msg/Imu"))
-    (mcap,) = folder.glob("*.mcap")
-    return mcap
-
-
-def write_bag(path, ns, acc, gyro, compression):
-    from rosbags.rosbag1 import Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    ts = get_typestore(Stores.ROS1_NOETIC)
-    seq = iter(range(len(ns)))
-
-    def header(types, n):
-        return types["std_msgs/msg/Header"](
-            seq=next(seq),
-            stamp=types["builtin_interfaces/msg/Time"](sec=n // 10**9, nanosec=n % 10**9),
-            frame_id="imu_link")
-
-    writer = Writer(path)
-    if compression:
-        writer.set_compression(getattr(Writer.CompressionFormat, compression))
-    with writer:
-        conn = writer.add_connection("/imu/data", "sensor_msgs/msg/Imu", typestore=ts)
-        for n, rec, a, g in zip(ns, _latency(ns, 2), acc, gyro):
-            msg = _imu(ts, n, a, g, header)
-            writer.write(conn, int(rec), ts.serialize_ros1(msg, "sensor_msgs/msg/Imu"))
-    return path
 
 
 def calibrate(path, out):
@@ -227,25 +168,24 @@ def test_the_text_session_recovers_the_truth_within_3_sigma(text_result):
                 assert 0 < sd and abs(value - GYRO_E[i, j]) < 3 * sd, (i, j, value, sd)
 
 
-@pytest.mark.parametrize("compression", [None, "zstd"])
-def test_a_rosbag2_mcap_calibrates_as_the_text_log_to_the_last_bit(session, text_result,
-                                                                    tmp_path, compression):
-    if not hasattr(pytest.importorskip("rosbags.rosbag2"), "StoragePlugin"):
-        pytest.skip("rosbags writes MCAP from 0.10.9 on")
-    mcap = write_mcap(tmp_path / "bag", *session, compression)
-    cal, said = calibrate(mcap, tmp_path / "cal.json")
+@pytest.mark.parametrize("storage, compression", [
+    ("mcap", None), ("mcap", "zstd"), ("bag", None), ("bag", "BZ2"), ("bag", "LZ4"),
+])
+def test_a_recorders_file_calibrates_as_the_text_log_to_the_last_bit(session, text_result,
+                                                                     tmp_path, storage,
+                                                                     compression):
+    rosbag2 = pytest.importorskip("rosbags.rosbag2")
+    if not hasattr(rosbag2, "StoragePlugin"):
+        pytest.skip("these writers need rosbags 0.10.9 or later (its MCAP writer)")
+    ns, acc, gyro = session
+    if storage == "mcap":
+        path = write_mcap(tmp_path / "bag", ns, acc, gyro, zstd=compression == "zstd",
+                          record_ns=_latency(ns, 1))
+    else:
+        path = write_bag(tmp_path / "session.bag", ns, acc, gyro, compression,
+                         record_ns=_latency(ns, 2))
+    cal, said = calibrate(path, tmp_path / "cal.json")
     assert "topic /imu/data (the only IMU topic" in said, said
-    assert f"{len(session[0])} samples" in said, said
+    assert f"{len(ns)} samples" in said, said
     # The same float64 values and the same integer-ns stamps: the same result, bit for bit.
-    assert _without_provenance(cal) == _without_provenance(text_result)
-
-
-@pytest.mark.parametrize("compression", [None, "BZ2", "LZ4"])
-def test_a_ros1_bag_calibrates_as_the_text_log_to_the_last_bit(session, text_result, tmp_path,
-                                                               compression):
-    pytest.importorskip("rosbags.rosbag1")
-    bag = write_bag(tmp_path / "session.bag", *session, compression)
-    cal, said = calibrate(bag, tmp_path / "cal.json")
-    assert "topic /imu/data (the only IMU topic" in said, said
-    assert f"{len(session[0])} samples" in said, said
     assert _without_provenance(cal) == _without_provenance(text_result)

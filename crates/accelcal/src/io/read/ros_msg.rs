@@ -237,8 +237,9 @@ impl Gather {
             return Err(err(format!("topic {name} has no messages")));
         };
         let seconds =
-            |s: &[i64]| -> Vec<f64> { s.iter().map(|&ns| (ns - origin) as f64 / 1e9).collect() };
-        let t = seconds(&self.stamps[0]);
+            |s: &[i64]| -> Vec<f64> { s.iter().map(|&ns| seconds_since(ns, origin)).collect() };
+        let [stamps, gyro_stamps] = self.stamps;
+        let t = into_seconds(stamps, origin);
         let mut said = format!(
             "{file}: topic {name} ({}, {}; {}), times from its header stamps",
             self.why,
@@ -248,7 +249,7 @@ impl Gather {
         let [g0, g1] = self.gyro;
         let gyro = if self.topics.len() == 2 {
             said += &format!(", gyroscope from {}", self.topics[1].name);
-            let tg = seconds(&self.stamps[1]);
+            let tg = into_seconds(gyro_stamps, origin);
             Some(pair(file, &t, &tg, &g1)?)
         } else if self.has_gyro && g0.iter().any(|g| *g != Vector3::zeros()) {
             Some(g0)
@@ -294,6 +295,22 @@ impl Gather {
             notes: Vec::new(),
         })
     }
+}
+
+/// The time of the stamp `ns` in s after the stamp `origin` (exact differences in ns, then
+/// one correctly rounded division: the same f64 whatever the stamps' epoch).
+fn seconds_since(ns: i64, origin: i64) -> f64 {
+    (ns - origin) as f64 / 1e9
+}
+
+/// The stamps as times in s after `origin`, converted in place: the collect reuses the
+/// stamps' allocation (i64 and f64 have one size and alignment), so that a bag's reader peaks
+/// at the log's 56 bytes a sample instead of holding the 8 of the stamps beside them.
+fn into_seconds(stamps: Vec<i64>, origin: i64) -> Vec<f64> {
+    stamps
+        .into_iter()
+        .map(|ns| seconds_since(ns, origin))
+        .collect()
 }
 
 /// Messages of a bag, in file order: `each(f)` calls `f(topic, message number, bytes)` with
@@ -490,5 +507,16 @@ mod tests {
         assert!(!b.has_gyro && !b.has_accel);
         assert_eq!(imu_cdr(&cdr[..cdr.len() - 1]), None);
         assert_eq!(imu_ros1(&ros1[..100]), None);
+    }
+
+    #[test]
+    fn stamps_become_seconds_in_their_own_allocation() {
+        let stamps: Vec<i64> = (0..1000)
+            .map(|j| 1_735_000_000_123_456_789 + j * 5_000_000)
+            .collect();
+        let at = stamps.as_ptr() as usize;
+        let t = into_seconds(stamps, 1_735_000_000_123_456_789);
+        assert_eq!(t.as_ptr() as usize, at, "the stamps' memory was not reused");
+        assert_eq!((t[0], t[1], t[999]), (0.0, 0.005, 4.995));
     }
 }
