@@ -159,16 +159,22 @@ fn still_lines(body: impl Fn(usize, f64) -> String) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn a_bad_crc_is_skipped_and_said_and_many_refuse_the_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
+/// 400 RAWIMUSXA lines of a still ISA100C, line 11's last value changed after its CRC was
+/// computed.
+fn isa100c_still_with_a_bad_crc() -> Vec<String> {
     let mut lines = still_lines(|k, s| {
         let z = 490_000 + k % 5;
         format!("RAWIMUSXA,2300,{s:.3};04,26,2300,{s:.9},00000077,{z},-20,30,5,6,7")
     });
-    // Line 11's last value changed after its CRC was computed.
     lines[10] = lines[10].replace(",5,6,7*", ",5,6,8*");
+    lines
+}
+
+#[test]
+fn a_bad_crc_is_skipped_and_said_and_many_refuse_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut lines = isa100c_still_with_a_bad_crc();
     std::fs::write(d.join("still.asc"), lines.concat()).unwrap();
     let args = [
         "noise",
@@ -287,13 +293,9 @@ fn rawimusa_lines_need_the_imu_type_and_rates_come_out_in_si() {
 fn an_error_names_the_file_line_past_skipped_lines() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut lines = still_lines(|k, s| {
-        let z = 490_000 + k % 5;
-        format!("RAWIMUSXA,2300,{s:.3};04,26,2300,{s:.9},00000077,{z},-20,30,5,6,7")
-    });
+    let mut lines = isa100c_still_with_a_bad_crc();
     // Line 11 fails its CRC and is skipped, another log comes after it, and the sample of
     // line 302 goes back a second in time: the error names line 302, not sample 300.
-    lines[10] = lines[10].replace(",5,6,7*", ",5,6,8*");
     lines.insert(
         20,
         framed('#', "BESTPOSA,COM1,0,80.0,FINESTEERING;SOL_COMPUTED,SINGLE"),
