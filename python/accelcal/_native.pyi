@@ -99,7 +99,8 @@ def calibrate(
     """Calibrates from a raw log (acc (n, 3) raw readings; t in s or rate in Hz; gyro (n, 3) raw
     rates in gyro_unit calibrates the gyroscope too, mag (n, 3) raw magnetometer readings in
     mag_unit the magnetometer, in uT when field_strength (uT) is given) or, with positions=True, from position
-    means (one row per static pose). method: lm, turntable, nafsa, oafsa, safsa, nafsa-joint.
+    means (one row per static pose; mag, if given, the magnetometer's mean at each pose: static
+    shots, at least 12). method: lm, turntable, nafsa, oafsa, safsa, nafsa-joint.
     The same pipeline as `accelcal calibrate`; its warnings are issued as UserWarning."""
 
 def detect(

@@ -6,6 +6,7 @@ use accelcal::coefficients::NAMES;
 use accelcal::detect::Interval;
 use accelcal::gravity::GravitySource;
 use accelcal::gyro::GyroCalibration;
+use accelcal::io::MagShots;
 use accelcal::io::calibration_file::{
     gyro_to_json, parse_calibration, parse_gyroscope, read_calibration, read_gyroscope, to_json,
     to_json_all,
@@ -474,7 +475,8 @@ fn load(path: std::path::PathBuf) -> PyResult<PyCalibration> {
     })
 }
 
-/// Calibrates from a raw log (default) or from position means (`positions=True`).
+/// Calibrates from a raw log (default) or from position means (`positions=True`; with `mag`,
+/// the magnetometer's means at the same positions: static shots).
 #[pyfunction]
 #[pyo3(signature = (acc, *, gyro=None, mag=None, t=None, rate=None, unit="pulse", g=None, gyro_unit="auto", mag_unit="count", field_strength=None, model="auto", method="lm", positions=false))]
 #[allow(clippy::too_many_arguments)]
@@ -506,12 +508,14 @@ fn calibrate<'py>(
     let method: Method = method.parse().map_err(error)?;
     let acc = vectors("acc", &acc)?;
     let source = if positions {
-        if gyro.is_some() || mag.is_some() || t.is_some() || rate.is_some() {
+        if gyro.is_some() || t.is_some() || rate.is_some() {
             return Err(error(
-                "positions=True takes position means only: no gyro, mag, t or rate",
+                "positions=True takes position means only (and the magnetometer's beside \
+                 them): no gyro, t or rate",
             ));
         }
-        Source::Positions(Positions {
+        let n = acc.len();
+        let positions = Positions {
             items: acc
                 .into_iter()
                 .map(|n| Position {
@@ -520,7 +524,25 @@ fn calibrate<'py>(
                     known: None,
                 })
                 .collect(),
-        })
+        };
+        // Static shots: the magnetometer's mean at each pose, as a positions file's mx, my, mz.
+        match mag.as_ref().map(|m| vectors("mag", m)).transpose()? {
+            Some(means) if means.len() != n => {
+                return Err(error(format!(
+                    "mag has {} rows, acc {n}: one magnetometer mean per position",
+                    means.len()
+                )));
+            }
+            Some(means) => Source::Shots(
+                positions,
+                MagShots {
+                    means,
+                    se: None,
+                    lines: (1..=n).collect(),
+                },
+            ),
+            None => Source::Positions(positions),
+        }
     } else {
         let gyro = gyro.as_ref().map(|g| vectors("gyro", g)).transpose()?;
         let mag = mag.as_ref().map(|m| vectors("mag", m)).transpose()?;

@@ -110,8 +110,10 @@ def test_magnetometer_recovers_the_simulated_iron_and_matches_the_command(tmp_pa
      "mag has"),
     (lambda acc, mag: accelcal.calibrate(acc, mag=mag, rate=RATE, unit="g",
                                          field_strength=-1.0), "field_strength"),
-    (lambda acc, mag: accelcal.calibrate(acc[:30], mag=mag[:30], positions=True, unit="g"),
-     "no gyro, mag"),
+    (lambda acc, mag: accelcal.calibrate(acc[:30], gyro=mag[:30], positions=True, unit="g"),
+     "no gyro, t or rate"),
+    (lambda acc, mag: accelcal.calibrate(acc[:30], mag=mag[:29], positions=True, unit="g"),
+     "one magnetometer mean per position"),
     (lambda acc, mag: accelcal.calibrate(acc, rate=RATE, unit="g").apply(acc, raw_mag=mag),
      "no magnetometer"),
 ])
@@ -119,3 +121,40 @@ def test_magnetometer_misuse_raises_naming_it(call, words):
     acc, mag, _ = simulated_9dof(seed=4, rests=30)
     with pytest.raises(accelcal.Error, match=words):
         call(acc, mag)
+
+
+def simulated_shots(seed, shots=24, acc_noise=5e-5, mag_noise=0.025):
+    """Static shots: the means of both sensors at `shots` random attitudes (acc in g, mag in
+    µT), with white noise on each mean."""
+    rng = np.random.default_rng(seed)
+    dip = np.radians(DIP_DEG)
+    field_world = FIELD_UT * np.array([np.cos(dip), 0.0, -np.sin(dip)])
+    quats = rng.normal(size=(shots, 4))
+    rs = np.array([quaternion_matrix(q) for q in quats])
+    a = np.einsum("nji,j->ni", rs, [0.0, 0.0, 1.0])
+    m = np.einsum("nji,j->ni", rs, field_world)
+    acc = K * (a + A0) + rng.normal(0.0, acc_noise, a.shape)
+    mag = m @ M_TRUE.T + HARD + rng.normal(0.0, mag_noise, m.shape)
+    return acc, mag
+
+
+def test_static_shots_calibrate_both_sensors_as_the_command_does(tmp_path):
+    """positions=True with mag: the magnetometer from static shots (issue 29), against the
+    simulated iron and against `accelcal calibrate` of the same positions file."""
+    acc, mag = simulated_shots(seed=29)
+    cal = accelcal.calibrate(acc, mag=mag, positions=True, unit="g", mag_unit="uT",
+                             field_strength=FIELD_UT)
+    got = cal.magnetometer
+    matrix, offset = np.array(got["matrix"]), np.array(got["offset"])
+    std_m, std_b = np.array(got["std"]["matrix"]), np.array(got["std"]["offset"])
+    assert np.all(std_m > 0) and np.all(std_b > 0)
+    assert np.all(np.abs(matrix - M_TRUE) < 4 * std_m), (matrix - M_TRUE) / std_m
+    assert np.all(np.abs(offset - HARD) < 4 * std_b), (offset - HARD) / std_b
+    assert abs(got["fit"]["dip_deg"] - DIP_DEG) < 4 * got["fit"]["dip_sd_deg"] + 1e-9
+    shots, out = tmp_path / "shots.csv", tmp_path / "cal.json"
+    write_log(shots, acc, mag)
+    o = subprocess.run([accelcal_bin(), "calibrate", str(shots), "--unit", "g",
+                        "--mag-unit", "uT", "--field-strength", str(FIELD_UT),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert o.returncode == 0, o.stderr
+    assert cal.to_json() == out.read_text()
