@@ -302,6 +302,58 @@ fn a_ulogs_magnetometer_is_calibrated_in_gauss() {
     assert!((got / scale - truth.model.matrix).amax() < 5e-3, "{got}");
     assert_eq!(cal["provenance"]["device_ids"]["mag"], 396_825);
 
+    // apply reads the ULog as calibrate does, and gives what it gives on the same readings
+    // written as text (the file's f32 values, widened, in full): all three sensors calibrated.
+    let o = common::accelcal(
+        d,
+        &[
+            "apply",
+            "cal.json",
+            "s.ulg",
+            "--instance",
+            "0",
+            "--out",
+            "u.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("sensor_mag"), "{}", stderr(&o));
+    let ours = accelcal::io::log::read_log_noted(
+        &d.join("s.ulg"),
+        &accelcal::io::log::LogFormat {
+            instance: Some(0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let (log, source) = (ours.0, ours.1.source.unwrap());
+    let m_col = |n: &str| source.column(n).unwrap().values.clone();
+    let (mx, my, mz) = (m_col("mx"), m_col("my"), m_col("mz"));
+    let mut text = String::from("t,ax,ay,az,wx,wy,wz,mx,my,mz\n");
+    let (t, w) = (log.t.as_ref().unwrap(), log.gyro.as_ref().unwrap());
+    for j in 0..log.len() {
+        let (a, g) = (log.accel[j], w[j]);
+        text += &format!(
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            t[j], a.x, a.y, a.z, g.x, g.y, g.z, mx[j], my[j], mz[j]
+        );
+    }
+    std::fs::write(d.join("s.csv"), text).unwrap();
+    let o = common::accelcal(d, &["apply", "cal.json", "s.csv", "--out", "v.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (u, v) = (
+        std::fs::read_to_string(d.join("u.csv")).unwrap(),
+        std::fs::read_to_string(d.join("v.csv")).unwrap(),
+    );
+    assert_eq!(u.lines().next(), Some("t,ax,ay,az,wx,wy,wz,mx,my,mz"));
+    assert_eq!(u, v);
+    // The field comes out of unit length everywhere (no strength was given).
+    for line in u.lines().skip(1).step_by(97) {
+        let c: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let norm = (c[7] * c[7] + c[8] * c[8] + c[9] * c[9]).sqrt();
+        assert!((norm - 1.0).abs() < 0.02, "{line}: |m| {norm}");
+    }
+
     // A unit that contradicts the file's is refused, naming both; --no-mag leaves it out.
     let o = common::accelcal(
         d,

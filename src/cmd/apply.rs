@@ -1,8 +1,9 @@
 //! `accelcal apply`: calibrated specific force (m/s²) from raw readings.
 
+use super::log_options::LogReadOptions;
 use crate::output::{Outputs, warn};
-use accelcal::io::log::{LogFormat, find_roles, log_from_table};
-use accelcal::io::{Format, Table, read_calibration};
+use accelcal::io::log::{Log, find_roles, log_from_table};
+use accelcal::io::{Table, read_calibration};
 use accelcal::model::Inverse;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -12,17 +13,13 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// The calibration file.
     calibration: PathBuf,
-    /// Readings: a positions file or a log with columns ax, ay, az (and optionally t).
+    /// Readings: a positions file or a log with columns ax, ay, az (and optionally t), or a
+    /// recorder's file as `calibrate` reads it (ROS bag, MCAP, ULog, NovAtel ASCII, .mat),
+    /// written as t, ax, ay, az and its gyroscope and magnetometer.
     input: PathBuf,
-    /// Layout of INPUT: csv (with header), text (whitespace, no header) or auto.
-    #[arg(long, default_value = "auto")]
-    format: Format,
-    /// Names for INPUT's columns in order (`-` skips one), e.g. t,ax,ay,az.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    columns: Vec<String>,
-    /// Sampling rate in Hz of a log without a time column (then t is written from it).
-    #[arg(long)]
-    rate: Option<f64>,
+    /// How to read INPUT (a time column made from --rate is written as t).
+    #[command(flatten)]
+    read: LogReadOptions,
     /// The CSV file to write: INPUT's columns under their own names, the accelerometer's
     /// calibrated (m/s²), the gyroscope's calibrated (rad/s) when the calibration has a
     /// gyroscope (else passed through raw, with a warning), the magnetometer's calibrated
@@ -51,14 +48,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut outputs = Outputs::new(a.force, &[&a.calibration, &a.input]);
     outputs.add(&a.out)?;
     let cal = read_calibration(&a.calibration)?;
-    let how = LogFormat {
-        format: Some(a.format),
-        columns: a.columns.clone(),
-        rate: a.rate,
-        ..LogFormat::default()
+    let how = a.read.log_format();
+    let (table, log) = match accelcal::pipeline::read_recorded_log(&a.input, &how)? {
+        Some((log, said)) => {
+            eprintln!("accelcal: read {said}");
+            (table_of(&log), log)
+        }
+        None => {
+            let mut table = Table::read_with(&a.input, &how.read_options())?;
+            let log = log_from_table(&mut table, &how)?;
+            (table, log)
+        }
     };
-    let mut table = Table::read(&a.input, a.format)?;
-    let log = log_from_table(&mut table, &how)?;
     let forward = match &a.forward {
         Some(f) => Some(
             accelcal::sections::nominal_orientation(f)
@@ -129,6 +130,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     // The time first: the input's own column, or one made from --rate.
     let t_name = match (roles.t, &log.t) {
+        // --rate replaced the time column: its times are written.
+        (Some(c), Some(t)) if a.read.rate.is_some() => {
+            replaced.push((name(c), t.clone()));
+            Some(name(c))
+        }
         (Some(c), _) => Some(name(c)),
         (None, Some(t)) => {
             replaced.push(("t".into(), t.clone()));
@@ -146,6 +152,31 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The columns of a recorder's `log` as a table: t, ax, ay, az, and wx, wy, wz and mx, my, mz
+/// when it has them.
+fn table_of(log: &Log) -> Table {
+    let mut names = Vec::new();
+    let mut values = Vec::new();
+    if let Some(t) = &log.t {
+        names.push("t".to_string());
+        values.push(t.clone());
+    }
+    let sensors = [
+        (["ax", "ay", "az"], Some(&log.accel)),
+        (["wx", "wy", "wz"], log.gyro.as_ref()),
+        (["mx", "my", "mz"], log.mag.as_ref()),
+    ];
+    for (axes, readings) in sensors {
+        if let Some(r) = readings {
+            for (axis, name) in axes.iter().enumerate() {
+                names.push(name.to_string());
+                values.push(r.iter().map(|v| v[axis]).collect());
+            }
+        }
+    }
+    Table::from_columns(&log.file, names, values, log.lines.clone())
 }
 
 /// The input table as CSV with the columns of `replaced` holding the given values and every

@@ -18,8 +18,10 @@ pub use super::log_options::{LogOptions, LogReadOptions};
 #[derive(clap::Args)]
 pub struct Args {
     /// A raw log (headerless text, or CSV with a time or gyroscope column, or any file with
-    /// --rate), a positions file (CSV with ax,ay,az and optionally sx,sy,sz and ux,uy,uz), or
-    /// with --input poses several files of one static pose each.
+    /// --rate; or a recorder's file, known by its content: ROS 1 bag, ROS 2 MCAP or .db3, PX4
+    /// ULog, NovAtel ASCII, MATLAB .mat), a positions file (CSV with ax,ay,az and optionally
+    /// sx,sy,sz and ux,uy,uz; with mx,my,mz, static shots of the magnetometer too), or with
+    /// --input poses several files of one static pose each.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// What the input is: log, positions or poses (default: decided from the file, and

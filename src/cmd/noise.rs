@@ -15,8 +15,9 @@ use std::path::PathBuf;
 /// Options of `accelcal noise`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A static log (the layouts of `calibrate`: headerless text, or CSV with a t column) of
-    /// an accelerometer, a gyroscope (wx, wy, wz alone) or both.
+    /// A static log (the layouts of `calibrate`: headerless text, or CSV with a t column, or a
+    /// recorder's file: ROS bag, MCAP, ULog, NovAtel ASCII, .mat) of an accelerometer, a
+    /// gyroscope (wx, wy, wz alone) or both.
     input: PathBuf,
     /// A calibration file: the accelerometer columns are raw readings, calibrated with it
     /// first (the gyroscope columns still need --gyro-unit).

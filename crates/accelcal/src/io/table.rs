@@ -779,6 +779,28 @@ impl Table {
         }
     }
 
+    /// A table of numbers in memory: the columns `names` with their `values` (each as long as
+    /// `lines`, the rows' line or message numbers), as if read from `file` with a header.
+    pub fn from_columns(
+        file: &str,
+        names: Vec<String>,
+        values: Vec<Vec<f64>>,
+        lines: LineNumbers,
+    ) -> Table {
+        let mut table = Table::empty(file);
+        table.has_header = true;
+        table.columns = names;
+        table.lines = lines;
+        table.cells = values
+            .into_iter()
+            .map(|values| Column {
+                values,
+                ..Column::default()
+            })
+            .collect();
+        table
+    }
+
     /// Reads only the header of `path` (or the numbered columns of a headerless file) and
     /// what precedes it: enough to tell a log from a positions file without reading it all.
     pub fn read_head(path: &Path, opts: &ReadOptions) -> Result<Table> {

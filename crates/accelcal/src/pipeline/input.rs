@@ -238,6 +238,24 @@ fn checked_beside(log: &Log, path: &Path, other: Log, what: &str) -> Result<Log>
     Ok(other)
 }
 
+/// A recorder's file (ROS bag, MCAP, ULog, NovAtel ASCII, MATLAB .mat) read as a log, with the
+/// magnetometer it holds beside the IMU as `calibrate` takes it (tesla as µT), and what was
+/// read, in words; None for a text log. `apply` reads its input so.
+pub fn read_recorded_log(path: &Path, how: &LogFormat) -> Result<Option<(Log, String)>> {
+    if crate::io::read::recognise(path)?.is_none() {
+        return Ok(None);
+    }
+    let (mut log, preamble) = crate::io::log::read_log_noted(path, how)?;
+    let Some(source) = preamble.source else {
+        return Ok(None);
+    };
+    let mut said = source.said.clone();
+    if let Some((unit, why)) = recorded_mag(&mut log, &source, &super::MagSettings::default())? {
+        said += &format!("; the magnetometer beside it, in {unit} ({why})");
+    }
+    Ok(Some((log, said)))
+}
+
 /// Puts the magnetometer that a recorder's file holds beside the IMU (`source`'s `mx, my, mz`:
 /// PX4's gauss, sensor_msgs/MagneticField's tesla) in `log`, unless the log already has one or
 /// a separate magnetometer file is given. Returns the unit the readings are then in ("gauss",

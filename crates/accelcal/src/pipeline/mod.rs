@@ -40,7 +40,7 @@ mod mag;
 pub mod summary;
 
 pub use gyro::{GOOD_AFTER_DEG, MAX_AFTER_DEG, MIN_GAIN, judge};
-pub use input::InputKind;
+pub use input::{InputKind, read_recorded_log};
 
 use crate::calibration::{Calibration, Units};
 use crate::coefficients::{COUNT, Coefficients, Model};
