@@ -43,7 +43,7 @@ fn ratios(static_s: Vec<f64>, seeds: u64) -> (Vec<f64>, u64) {
         model: GyroModel::ideal(1.0),
         turn_axis: None,
     };
-    let mut sums = vec![0.0; 13];
+    let mut sums = [0.0; 13];
     let (mut fitted, mut refused) = (0.0, 0);
     for seed in 0..seeds {
         let mut rng = accelcal::simulate::noise_rng(seed, 2477);
