@@ -6,26 +6,16 @@
 
 mod common;
 use accelcal::gyro::GyroModel;
-use accelcal::mag::MagModel;
 use accelcal::simulate_log::{GyroTruth, LogSpec, MagTruth, SimulatedLog, simulate_mag_log};
 use common::{accelcal, stderr};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write;
 
 const FIELD_UT: f64 = 50.0;
 
-/// A magnetometer in µT: soft iron near 1, turned from the accelerometer by ~35°, hard iron
-/// of tens of µT.
+/// The tests' magnetometer in µT (`simulate_log::mems_mag`).
 fn mag_truth(noise: f64) -> MagTruth {
-    let s = Matrix3::new(1.05, 0.03, -0.02, 0.03, 0.94, 0.04, -0.02, 0.04, 1.01);
-    MagTruth {
-        model: MagModel {
-            matrix: s * Rotation3::from_euler_angles(0.3, -0.4, 0.45).into_inner(),
-            offset: Vector3::new(18.0, -35.0, 9.0),
-        },
-        field: MagTruth::field_of(FIELD_UT, 62.0),
-        noise,
-    }
+    accelcal::simulate_log::mems_mag(noise)
 }
 
 /// 40 rests of 2 s at 100 Hz (accelerometer in m/s², gauge form).

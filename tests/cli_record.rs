@@ -7,11 +7,10 @@
 
 use accelcal::coefficients::{COUNT, Coefficients, NAMES};
 use accelcal::gyro::GyroModel;
-use accelcal::mag::MagModel;
 use accelcal::simulate_log::{
     GyroTruth, LogSpec, MagTruth, simulate_log_with, simulate_mag_log_with,
 };
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use serialport::SerialPort as _;
 use std::fmt::Write as _;
@@ -966,18 +965,9 @@ fn device_text_is_escaped_a_cut_line_is_skipped_and_a_closed_stdout_goes_on() {
     assert!(d.join("c.json").exists());
 }
 
-/// A magnetometer in µT (issue 24): soft iron near 1, turned from the accelerometer by ~35°,
-/// hard iron of tens of µT, in a 50 µT field dipping 62°.
+/// The tests' magnetometer in µT (issue 24; `simulate_log::mems_mag`), 0.3 µT of noise.
 fn mag_truth() -> MagTruth {
-    let s = Matrix3::new(1.05, 0.03, -0.02, 0.03, 0.94, 0.04, -0.02, 0.04, 1.01);
-    MagTruth {
-        model: MagModel {
-            matrix: s * Rotation3::from_euler_angles(0.3, -0.4, 0.45).into_inner(),
-            offset: Vector3::new(18.0, -35.0, 9.0),
-        },
-        field: MagTruth::field_of(50.0, 62.0),
-        noise: 0.3,
-    }
+    accelcal::simulate_log::mems_mag(0.3)
 }
 
 /// A stream with mx, my, mz: record logs them, shows the field's coverage of the sphere after

@@ -75,19 +75,24 @@ def write_log(path, acc, mag):
             f.write(",".join(repr(float(v)) for v in r) + "\n")
 
 
+def assert_the_truth_within_4_sigma(got):
+    """M per µT of field against the truth's M_TRUE (raw µT per field µT), b against HARD and
+    the dip, each within 4 of its reported 1σ."""
+    matrix, offset = np.array(got["matrix"]), np.array(got["offset"])
+    std_m, std_b = np.array(got["std"]["matrix"]), np.array(got["std"]["offset"])
+    assert np.all(std_m > 0) and np.all(std_b > 0)
+    assert np.all(np.abs(matrix - M_TRUE) < 4 * std_m), (matrix - M_TRUE) / std_m
+    assert np.all(np.abs(offset - HARD) < 4 * std_b), (offset - HARD) / std_b
+    assert abs(got["fit"]["dip_deg"] - DIP_DEG) < 4 * got["fit"]["dip_sd_deg"] + 1e-9
+
+
 def test_magnetometer_recovers_the_simulated_iron_and_matches_the_command(tmp_path):
     acc, mag, m_true = simulated_9dof(seed=3)
     cal = accelcal.calibrate(acc, mag=mag, rate=RATE, unit="g", mag_unit="uT",
                              field_strength=FIELD_UT)
     got = cal.magnetometer
     assert got["unit"] == "uT" and got["field_strength_ut"] == FIELD_UT
-    matrix, offset = np.array(got["matrix"]), np.array(got["offset"])
-    std_m, std_b = np.array(got["std"]["matrix"]), np.array(got["std"]["offset"])
-    # M per µT of field: the truth's M_TRUE (raw µT per field µT); every entry within 4σ.
-    assert np.all(std_m > 0) and np.all(std_b > 0)
-    assert np.all(np.abs(matrix - M_TRUE) < 4 * std_m), (matrix - M_TRUE) / std_m
-    assert np.all(np.abs(offset - HARD) < 4 * std_b), (offset - HARD) / std_b
-    assert abs(got["fit"]["dip_deg"] - DIP_DEG) < 4 * got["fit"]["dip_sd_deg"] + 1e-9
+    assert_the_truth_within_4_sigma(got)
     # apply: the field in the accelerometer's frame, 50 µT in every orientation.
     a, field = cal.apply(acc, raw_mag=mag)
     assert a.shape == field.shape == mag.shape
@@ -144,13 +149,7 @@ def test_static_shots_calibrate_both_sensors_as_the_command_does(tmp_path):
     acc, mag = simulated_shots(seed=29)
     cal = accelcal.calibrate(acc, mag=mag, positions=True, unit="g", mag_unit="uT",
                              field_strength=FIELD_UT)
-    got = cal.magnetometer
-    matrix, offset = np.array(got["matrix"]), np.array(got["offset"])
-    std_m, std_b = np.array(got["std"]["matrix"]), np.array(got["std"]["offset"])
-    assert np.all(std_m > 0) and np.all(std_b > 0)
-    assert np.all(np.abs(matrix - M_TRUE) < 4 * std_m), (matrix - M_TRUE) / std_m
-    assert np.all(np.abs(offset - HARD) < 4 * std_b), (offset - HARD) / std_b
-    assert abs(got["fit"]["dip_deg"] - DIP_DEG) < 4 * got["fit"]["dip_sd_deg"] + 1e-9
+    assert_the_truth_within_4_sigma(cal.magnetometer)
     shots, out = tmp_path / "shots.csv", tmp_path / "cal.json"
     write_log(shots, acc, mag)
     o = subprocess.run([accelcal_bin(), "calibrate", str(shots), "--unit", "g",

@@ -354,22 +354,13 @@ pub fn gyro_benchmark_log() -> SimulatedLog {
 /// %, turned from the accelerometer by about 35°, 0.3 µT noise, in a 50 µT field with a dip of
 /// 62°. Deterministic.
 pub fn mag_benchmark_log() -> SimulatedLog {
-    use nalgebra::{Matrix3, Rotation3};
     let mut rng = crate::simulate::noise_rng(24, 0);
     let spec = benchmark_imu_spec(&mut rng);
     let gyro = GyroTruth {
         model: GyroModel::ideal(1.0),
         turn_axis: None,
     };
-    let soft = Matrix3::new(1.05, 0.03, -0.02, 0.03, 0.94, 0.04, -0.02, 0.04, 1.01);
-    let mag = MagTruth {
-        model: MagModel {
-            matrix: soft * Rotation3::from_euler_angles(0.3, -0.4, 0.45).into_inner(),
-            offset: Vector3::new(18.0, -35.0, 9.0),
-        },
-        field: MagTruth::field_of(50.0, 62.0),
-        noise: 0.3,
-    };
+    let mag = mems_mag(0.3);
     let sim = simulate_mag_log(&mems_accel(), &gyro, &mag, &spec, &mut rng);
     cut_to_benchmark(sim)
 }
@@ -380,6 +371,22 @@ pub fn mems_accel() -> Coefficients {
     let mut c = Coefficients([0.0; crate::coefficients::COUNT]);
     c.0[..6].copy_from_slice(&[9.85, 9.78, 9.87, 0.010, -0.005, 0.020]);
     c
+}
+
+/// A magnetometer in µT with `noise` µT per reading: soft iron near 1 (a symmetric matrix
+/// turned from the accelerometer by ~35°), hard iron of tens of µT, in a field of 50 µT at a
+/// dip of 62°: the benchmarks' and the simulated 9-DoF sessions' of the tests.
+pub fn mems_mag(noise: f64) -> MagTruth {
+    use nalgebra::{Matrix3, Rotation3};
+    let soft = Matrix3::new(1.05, 0.03, -0.02, 0.03, 0.94, 0.04, -0.02, 0.04, 1.01);
+    MagTruth {
+        model: MagModel {
+            matrix: soft * Rotation3::from_euler_angles(0.3, -0.4, 0.45).into_inner(),
+            offset: Vector3::new(18.0, -35.0, 9.0),
+        },
+        field: MagTruth::field_of(50.0, 62.0),
+        noise,
+    }
 }
 
 /// The IMU benchmarks' session: 38 rests of 10.5–12.5 s joined by 1–3 s turns at 100 Hz.

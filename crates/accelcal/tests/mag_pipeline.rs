@@ -5,26 +5,15 @@
 
 use accelcal::calibration::Units;
 use accelcal::gyro::GyroModel;
-use accelcal::mag::MagModel;
 use accelcal::pipeline::{MagSettings, Options, Source, calibrate};
 use accelcal::simulate_log::{GyroTruth, LogSpec, MagTruth, mems_accel, simulate_mag_log};
-use nalgebra::{Matrix3, Rotation3, Vector3};
 
 const FIELD_UT: f64 = 50.0;
 const DIP_DEG: f64 = 62.0;
 
-/// A magnetometer in µT: soft iron near 1, turned from the accelerometer by ~35°, hard iron
-/// of tens of µT, 0.3 µT of white noise per reading.
+/// The tests' magnetometer in µT (`simulate_log::mems_mag`), 0.3 µT of noise per reading.
 fn truth() -> MagTruth {
-    let s = Matrix3::new(1.05, 0.03, -0.02, 0.03, 0.94, 0.04, -0.02, 0.04, 1.01);
-    MagTruth {
-        model: MagModel {
-            matrix: s * Rotation3::from_euler_angles(0.3, -0.4, 0.45).into_inner(),
-            offset: Vector3::new(18.0, -35.0, 9.0),
-        },
-        field: MagTruth::field_of(FIELD_UT, DIP_DEG),
-        noise: 0.3,
-    }
+    accelcal::simulate_log::mems_mag(0.3)
 }
 
 /// RMS of error/1σ over `seeds` logs with rests of `static_s` seconds, for b (3), M (9,
