@@ -288,7 +288,7 @@ fn turning(sums: &WindowSums, bias: &Vector3<f64>, sd: &Vector3<f64>, limit: f64
 }
 
 /// What the detector's passes over a log share: the log, its gaps (indices of the samples
-/// after one), the main window's half length (samples) and the options.
+/// after one), the main window's half length (samples), the options and the rest noise.
 struct Passes<'a> {
     log: &'a Log,
     gaps: &'a [usize],
@@ -303,12 +303,11 @@ impl Passes<'_> {
     /// in the accelerometer's `accel` (the gyroscope's noise varies between rests far more
     /// than the accelerometer's).
     fn gyro_levels(&self, accel: &Activity) -> Result<Option<Levels>> {
-        let (Some(g), Some(sd)) = (&self.log.gyro, &self.rest.gyro_sd) else {
+        let (Some(g), Some(_), Some(sd)) =
+            (&self.log.gyro, &self.rest.gyro_bias, &self.rest.gyro_sd)
+        else {
             return Ok(None);
         };
-        if self.rest.gyro_bias.is_none() {
-            return Ok(None);
-        }
         let mut reference = sd.component_mul(sd).norm().max(f64::MIN_POSITIVE);
         if self.opts.init_static_s.is_none() {
             let k_min = self.opts.ks.iter().copied().fold(f64::INFINITY, f64::min);
