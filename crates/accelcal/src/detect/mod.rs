@@ -142,18 +142,24 @@ pub fn mean(samples: &[Vector3<f64>]) -> Vector3<f64> {
 /// The mean of `samples` and the standard error of that mean per axis (sample standard
 /// deviation over √n; zero for fewer than two samples).
 pub fn mean_and_se(samples: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
-    let n = samples.len() as f64;
-    if samples.is_empty() {
+    mean_and_se_of(samples.iter())
+}
+
+/// [`mean_and_se`] of samples that need not lie side by side (several ranges of a log, read
+/// twice in order instead of copied: a rest can be the whole of a long log), bit for bit.
+pub fn mean_and_se_of<'a>(
+    samples: impl Iterator<Item = &'a Vector3<f64>> + Clone,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let count = samples.clone().count();
+    if count == 0 {
         return (Vector3::zeros(), Vector3::zeros());
     }
-    let mean = mean(samples);
-    if samples.len() < 2 {
+    let n = count as f64;
+    let mean = samples.clone().sum::<Vector3<f64>>() / n;
+    if count < 2 {
         return (mean, Vector3::zeros());
     }
-    let ss: Vector3<f64> = samples
-        .iter()
-        .map(|s| (s - mean).component_mul(&(s - mean)))
-        .sum();
+    let ss: Vector3<f64> = samples.map(|s| (s - mean).component_mul(&(s - mean))).sum();
     (mean, (ss / ((n - 1.0) * n)).map(f64::sqrt))
 }
 
@@ -798,12 +804,9 @@ impl<'a> Detector<'a> {
                 _ => {}
             }
             own.ranges.push(next.start..next.end);
-            let samples: Vec<Vector3<f64>> = own
-                .ranges
-                .iter()
-                .flat_map(|r| self.log.accel[r.clone()].iter().copied())
-                .collect();
-            (last.mean, last.se) = mean_and_se(&samples);
+            let accel = &self.log.accel;
+            (last.mean, last.se) =
+                mean_and_se_of(own.ranges.iter().flat_map(|r| accel[r.clone()].iter()));
             (last.end, last.t_end) = (next.end, next.t_end);
             return;
         }

@@ -108,7 +108,7 @@ pub(super) fn failed(e: Error, say: &mut Messages) -> Option<GyroOutcome> {
 /// accelerometer alone keeps, which is what `--no-gyro` would calibrate on; the most over the
 /// threshold factors `opts.ks`, as rests and as distinct orientations.
 pub(super) fn without_gyro_note(
-    log: &crate::io::log::Log,
+    log: &mut crate::io::log::Log,
     opts: &crate::detect::DetectOptions,
 ) -> crate::error::Result<String> {
     use crate::detect::{Detector, positions_of};
@@ -121,11 +121,12 @@ pub(super) fn without_gyro_note(
         }))
     };
     let (with, with_poses) = most(log)?;
-    let alone = crate::io::log::Log {
-        gyro: None,
-        ..log.clone()
-    };
-    let (without, without_poses) = most(&alone)?;
+    // The accelerometer alone: the gyroscope taken out for the look and put back (a copy of
+    // the log would double the memory of a long one).
+    let gyro = log.gyro.take();
+    let alone = most(log);
+    log.gyro = gyro;
+    let (without, without_poses) = alone?;
     let verdict = if without_poses > with_poses {
         "so the gyroscope's tests cost the accelerometer poses: try --no-gyro, or hold each pose \
          stiller"

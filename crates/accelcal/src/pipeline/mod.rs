@@ -847,7 +847,7 @@ fn sections(
 
 /// A raw log: detection, the automatic threshold and the weighted LM fit, then the
 /// gyroscope's fit after it.
-fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
+fn log_calibration(o: &Options, mut log: Log, say: &mut Messages) -> Result<Found> {
     if !matches!(o.method, None | Some(Method::Lm)) {
         return Err(Error::Data(
             "a raw log is calibrated with --method lm: the turntable method needs known \
@@ -877,7 +877,7 @@ fn log_calibration(o: &Options, log: Log, say: &mut Messages) -> Result<Found> {
     // --no-gyro would keep.
     let got = match got {
         Err(Error::Refused(why)) if log.gyro.is_some() => {
-            let note = gyro::without_gyro_note(&log, &opts)?;
+            let note = gyro::without_gyro_note(&mut log, &opts)?;
             return Err(Error::Refused(format!("{why}\n{note}")));
         }
         got => got?,
