@@ -125,9 +125,17 @@ fn session_of(raw_lines: bool, first_s: f64, mag: Option<&MagTruth>) -> Session 
         if raw_lines {
             let _ = write!(
                 l,
-                "Raw:{:.0},{:.0},{:.0},{:.0},{:.0},{:.0},0,0,0",
+                "Raw:{:.0},{:.0},{:.0},{:.0},{:.0},{:.0},",
                 a.x, a.y, a.z, w.x, w.y, w.z
             );
+            // A magnetometer not ready for the first 30 lines sends zeros, as a board without
+            // one always does.
+            match sim.log.mag.as_ref().map(|m| m[j]) {
+                Some(m) if j >= 30 => {
+                    let _ = write!(l, "{:.2},{:.2},{:.2}", m.x, m.y, m.z);
+                }
+                _ => l.push_str("0,0,0"),
+            }
         } else {
             let _ = write!(
                 l,
@@ -1024,6 +1032,63 @@ fn a_stream_with_a_magnetometer_calibrates_it() {
     let screen = calibrates(d, stream(&lines), &["--unit", "count", "--no-mag"]);
     // Nor is the field's coverage shown: it is not calibrated.
     assert!(!screen.contains("field  "), "{screen}");
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    assert!(cal.get("magnetometer").is_none(), "{cal}");
+    assert!(cal.get("gyroscope").is_some(), "{cal}");
+}
+
+/// MotionCal `Raw:` lines whose magnetometer sends 0,0,0 for its first 30 lines (not ready
+/// yet): those are left out and the magnetometer is calibrated from the rest, its hard iron
+/// within 5σ; a stream whose magnetometer fields are 0,0,0 throughout (a board without one)
+/// is calibrated without it, and says so.
+#[test]
+fn raw_lines_whose_magnetometer_starts_late_or_never() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let truth = mag_truth();
+    let args = ["--rate", "100", "--unit", "count", "--mag-unit", "uT"];
+    let lines = session_of(true, 8.0, Some(&truth)).lines;
+    let screen = calibrates(d, stream(&lines), &args);
+    assert!(screen.contains("field  "), "{screen}");
+    let log = std::fs::read_to_string(d.join("x.log")).unwrap();
+    let first = log.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert_eq!(first.split_whitespace().count(), 10, "{first}");
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let m = &cal["magnetometer"];
+    for k in 0..3 {
+        let b = m["offset"][k].as_f64().unwrap();
+        let s = m["std"]["offset"][k].as_f64().unwrap();
+        assert!(
+            (b - truth.model.offset[k]).abs() < 5.0 * s,
+            "b[{k}] {b} vs {} (1σ {s})",
+            truth.model.offset[k]
+        );
+    }
+    calibrates_again(d, "x.log", "x.json", &args);
+    let o = common::accelcal(
+        d,
+        &[&["calibrate", "x.log", "--out", "again2.json"][..], &args].concat(),
+    );
+    assert!(
+        common::stderr(&o).contains("readings of exactly 0, 0, 0"),
+        "{}",
+        common::stderr(&o)
+    );
+
+    let lines = session_of(true, 8.0, None).lines;
+    let screen = calibrates(d, stream(&lines), &args);
+    assert!(!screen.contains("field  "), "{screen}");
+    let o = common::accelcal(
+        d,
+        &[&["calibrate", "x.log", "--out", "none.json"][..], &args].concat(),
+    );
+    assert!(
+        common::stderr(&o).contains("read 0, 0, 0 throughout"),
+        "{}",
+        common::stderr(&o)
+    );
     let cal: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
     assert!(cal.get("magnetometer").is_none(), "{cal}");

@@ -196,14 +196,15 @@ impl LineParser {
             }
             self.names.clone()
         } else if raw_prefix {
-            // MotionCal's order: accelerometer, gyroscope, magnetometer; no time. A board
-            // without a magnetometer sends its fields as 0,0,0 (Adafruit's sketches do): no
-            // magnetometer reads exactly zero in the Earth's field, so those are no readings.
-            let no_mag = cells.len() >= 9 && cells[6..9].iter().all(|c| number(c) == Some(0.0));
+            // MotionCal's order: accelerometer, gyroscope, magnetometer; no time. Its three
+            // fields are always logged: a magnetometer not ready yet, or a board without one
+            // (Adafruit's sketches), sends 0,0,0, which no magnetometer reads in the Earth's
+            // field, so such a line has no reading (the calibration leaves them out, and a
+            // magnetometer that never reads is none).
             ["ax", "ay", "az", "wx", "wy", "wz", "mx", "my", "mz"]
                 .iter()
                 .take(match cells.len() {
-                    9.. if !no_mag => 9,
+                    9.. => 9,
                     6.. => 6,
                     _ => 3,
                 })
@@ -288,7 +289,11 @@ impl LineParser {
             let t = layout.t.map(value).transpose()?;
             let accel = vector(layout.accel)?;
             let gyro = layout.gyro.map(vector).transpose()?;
-            let mag = layout.mag.map(vector).transpose()?;
+            let mag = layout
+                .mag
+                .map(vector)
+                .transpose()?
+                .filter(|m| *m != Vector3::zeros());
             let mut idx: Vec<usize> = layout.accel.to_vec();
             idx.extend(layout.gyro.iter().flatten());
             idx.extend(layout.mag.iter().flatten());
@@ -507,10 +512,13 @@ mod tests {
         assert_eq!(s.cells[6..], ["250", "-31", "400"]);
         assert!(p.has_gyro());
         assert_eq!(p.cell_names().unwrap().len(), 9);
-        // A board without a magnetometer sends zeros there: read as none.
+        // A magnetometer not ready yet (or none) sends zeros there: no reading, but the
+        // cells are logged, and a later line's reading is one.
         let mut p = LineParser::new(&[]);
         let s = sample(p.parse("Raw:-7,12,8190,3,-2,1,0,0,0"));
-        assert_eq!((s.mag, s.cells.len()), (None, 6));
+        assert_eq!((s.mag, s.cells.len()), (None, 9));
+        let s = sample(p.parse("Raw:-7,12,8190,3,-2,1,250,-31,400"));
+        assert_eq!(s.mag, Some(Vector3::new(250.0, -31.0, 400.0)));
         assert!(matches!(p.parse("Cal1:0,0,0"), Line::Bad(_)));
         assert!(matches!(p.parse("1 2 3 4 5 6 7 8 9"), Line::Bad(m) if m.contains("after Raw:")));
     }

@@ -18,13 +18,19 @@ use crate::model::Inverse;
 use nalgebra::Vector3;
 
 /// The magnetometer's readings of `log` split for the fit: the moving ones, and per rest of
-/// `intervals` its mean and its number of distinct readings, with the noise per axis pooled
-/// over the rests.
+/// `intervals` its mean and its number of distinct readings (None for a rest with no
+/// reading), with the noise per axis pooled over the rests.
 struct Split {
     moving: Vec<Vector3<f64>>,
-    means: Vec<Vector3<f64>>,
+    means: Vec<Option<Vector3<f64>>>,
     counts: Vec<usize>,
     noise: Vector3<f64>,
+}
+
+/// Whether `x` is a reading: no magnetometer reads exactly 0, 0, 0 in the Earth's field, and
+/// a board sends that while its magnetometer is not ready, or when it has none.
+pub(super) fn is_reading(x: &Vector3<f64>) -> bool {
+    *x != Vector3::zeros()
 }
 
 fn split(mag: &[Vector3<f64>], intervals: &[Interval]) -> Split {
@@ -34,22 +40,29 @@ fn split(mag: &[Vector3<f64>], intervals: &[Interval]) -> Split {
     let mut squares = Vector3::zeros();
     let mut dof = 0usize;
     for iv in intervals {
-        let part = &mag[iv.start..iv.end];
         in_rest[iv.start..iv.end].iter_mut().for_each(|r| *r = true);
-        let mean = part.iter().sum::<Vector3<f64>>() / part.len() as f64;
-        for x in part {
+        let part = || mag[iv.start..iv.end].iter().filter(|x| is_reading(x));
+        let n = part().count();
+        if n == 0 {
+            means.push(None);
+            counts.push(0);
+            continue;
+        }
+        let mean = part().sum::<Vector3<f64>>() / n as f64;
+        for x in part() {
             squares += (x - mean).component_mul(&(x - mean));
         }
-        dof += part.len().saturating_sub(1);
-        means.push(mean);
+        dof += n - 1;
+        means.push(Some(mean));
         // A value held over several samples is one reading: the mean's standard error counts
         // the readings, not the samples.
-        counts.push(1 + part.windows(2).filter(|w| w[0] != w[1]).count());
+        let held: Vec<&Vector3<f64>> = part().collect();
+        counts.push(1 + held.windows(2).filter(|w| w[0] != w[1]).count());
     }
     let moving = mag
         .iter()
         .enumerate()
-        .filter(|&(j, x)| !in_rest[j] && (j == 0 || mag[j - 1] != *x))
+        .filter(|&(j, x)| !in_rest[j] && is_reading(x) && (j == 0 || mag[j - 1] != *x))
         .map(|(_, x)| *x)
         .collect();
     Split {
@@ -85,16 +98,39 @@ pub(super) fn calibrate(
             ),
         });
     }
+    // Readings of exactly 0, 0, 0 are none (a magnetometer not ready yet): left out.
+    let zeros = mag.iter().filter(|x| !is_reading(x)).count();
+    let readings: std::borrow::Cow<[Vector3<f64>]> = if zeros == 0 {
+        mag.into()
+    } else {
+        say.note(format!(
+            "{zeros} magnetometer readings of exactly 0, 0, 0 (a magnetometer not ready yet)              are left out"
+        ));
+        mag.iter()
+            .copied()
+            .filter(is_reading)
+            .collect::<Vec<_>>()
+            .into()
+    };
     // A clipped axis is judged on every reading: the rests' means would hide the pile.
-    checks::saturation(mag, ellipsoid::fit(mag).as_ref()).map_err(refused)?;
+    checks::saturation(&readings, ellipsoid::fit(&readings).as_ref()).map_err(refused)?;
     let parts = split(mag, intervals);
     // A noise-free magnetometer (simulated, or one whose readings are held constant) has no
     // scatter to weigh by: the fit then weighs by the scatter about its first estimate.
-    let floor = 1e-12 * parts.means.iter().map(|m| m.norm()).fold(0.0, f64::max);
+    let floor = 1e-12
+        * parts
+            .means
+            .iter()
+            .flatten()
+            .map(|m| m.norm())
+            .fold(0.0, f64::max);
     let noise = parts.noise.map(|s| s.max(floor));
     let inv = Inverse::new(&cal.coefficients)?;
     let mut rests = Vec::with_capacity(intervals.len());
     for (k, iv) in intervals.iter().enumerate() {
+        let Some(mean) = parts.means[k] else {
+            continue;
+        };
         let a = inv.apply(&iv.mean)?;
         // The accelerometer's standard error carried through its calibration, per axis
         // across the direction.
@@ -102,15 +138,16 @@ pub(super) fn calibrate(
         rests.push(MagRest {
             up: a.normalize(),
             up_sigma: (moved.norm() / 3f64.sqrt() / a.norm()).max(1e-12),
-            mean: parts.means[k],
+            mean,
             mean_sigma: noise / (parts.counts[k] as f64).sqrt(),
             label: format!("the rest at {:.1}–{:.1} s", iv.t_start, iv.t_end),
         });
     }
     let mut samples = parts.moving.clone();
     let mut sigma = vec![noise; samples.len()];
-    samples.extend(parts.means.iter().copied());
+    samples.extend(rests.iter().map(|r| r.mean));
     sigma.extend(rests.iter().map(|r| r.mean_sigma));
+    let rests_used = rests.len();
     let input = MagInput {
         samples,
         sample_sigma: Some(sigma),
@@ -144,7 +181,7 @@ pub(super) fn calibrate(
         "magnetometer: {} moving readings and {} rests; |m| scatters {:.2} % after calibration \
          ({:.1} % before), dip {:.3}° ± {:.3}°",
         parts.moving.len(),
-        intervals.len(),
+        rests_used,
         100.0 * out.fit.magnitude_rms[1],
         100.0 * out.fit.magnitude_rms[0],
         out.fit.dip_deg,
@@ -302,6 +339,36 @@ mod tests {
         // 16 samples of the rest hold 4 readings; the 24 moving samples hold 6.
         assert_eq!(parts.counts, vec![4]);
         assert_eq!(parts.moving.len(), 6);
-        assert_eq!(parts.means[0], Vector3::new(3.5, 0.5, 1.0));
+        assert_eq!(parts.means[0], Some(Vector3::new(3.5, 0.5, 1.0)));
+    }
+
+    /// Readings of exactly 0, 0, 0 (a magnetometer not ready yet) are no readings: not in a
+    /// rest's mean or count, nor among the moving ones; a rest of nothing else has no mean.
+    #[test]
+    fn zero_readings_are_left_out() {
+        let mut readings: Vec<Vector3<f64>> = (0..40)
+            .map(|j| Vector3::new(f64::from(j), 2.0, 1.0))
+            .collect();
+        for r in &mut readings[..12] {
+            *r = Vector3::zeros();
+        }
+        let interval = |start: usize, end: usize| Interval {
+            start,
+            end,
+            t_start: 0.0,
+            t_end: 0.0,
+            mean: Vector3::zeros(),
+            se: Vector3::zeros(),
+        };
+        let parts = split(
+            &readings,
+            &[interval(0, 8), interval(8, 16), interval(30, 40)],
+        );
+        assert_eq!(parts.means[0], None);
+        // 12..16 are readings: their mean is (13.5, 2, 1).
+        assert_eq!(parts.means[1], Some(Vector3::new(13.5, 2.0, 1.0)));
+        assert_eq!(parts.counts, vec![0, 4, 10]);
+        // The moving samples 16..30, none of them zero.
+        assert_eq!(parts.moving.len(), 14);
     }
 }

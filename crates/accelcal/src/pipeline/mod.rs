@@ -911,6 +911,13 @@ fn log_calibration(o: &Options, mut log: Log, say: &mut Messages) -> Result<Foun
         None => None,
     };
     let mag = match &log.mag {
+        Some(m) if !m.iter().any(mag::is_reading) => {
+            say.note(
+                "the magnetometer columns read 0, 0, 0 throughout: a board without a \
+                 magnetometer sends that, so there is none to calibrate",
+            );
+            None
+        }
         Some(_) => {
             let latitude = match o.g_source {
                 Some(crate::gravity::GravitySource::Latitude { deg, .. }) => Some(deg),
