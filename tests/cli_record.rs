@@ -978,6 +978,24 @@ fn mag_truth() -> MagTruth {
     accelcal::simulate_log::mems_mag(0.3)
 }
 
+/// The calibration file `x.json` that [`calibrates`] wrote in `d`.
+fn written(d: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap()
+}
+
+/// Asserts that the `magnetometer` object `m` holds the hard iron of `truth` within 5σ.
+fn hard_iron_within_5_sigma(m: &serde_json::Value, truth: &MagTruth) {
+    for k in 0..3 {
+        let b = m["offset"][k].as_f64().unwrap();
+        let s = m["std"]["offset"][k].as_f64().unwrap();
+        assert!(
+            (b - truth.model.offset[k]).abs() < 5.0 * s,
+            "b[{k}] {b} vs {} (1σ {s})",
+            truth.model.offset[k]
+        );
+    }
+}
+
 /// A stream with mx, my, mz: record logs them, shows the field's coverage of the sphere after
 /// each pose, its calibration writes the magnetometer object with the simulated hard iron
 /// within 5σ, the log read again by `calibrate` gives
@@ -1011,20 +1029,11 @@ fn a_stream_with_a_magnetometer_calibrates_it() {
     let log = std::fs::read_to_string(d.join("x.log")).unwrap();
     let first = log.lines().find(|l| !l.starts_with('#')).unwrap();
     assert_eq!(first.split_whitespace().count(), 10, "{first}");
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let cal = written(d);
     let m = &cal["magnetometer"];
     assert_eq!(m["unit"], "uT", "{cal}");
     assert_eq!(m["field_unit"], "uT");
-    for k in 0..3 {
-        let b = m["offset"][k].as_f64().unwrap();
-        let s = m["std"]["offset"][k].as_f64().unwrap();
-        assert!(
-            (b - truth.model.offset[k]).abs() < 5.0 * s,
-            "b[{k}] {b} vs {} (1σ {s})",
-            truth.model.offset[k]
-        );
-    }
+    hard_iron_within_5_sigma(m, &truth);
     let dip = m["fit"]["dip_deg"].as_f64().unwrap();
     assert!((dip - 62.0).abs() < 0.5, "dip {dip}");
     calibrates_again(d, "x.log", "x.json", &mag_args);
@@ -1032,8 +1041,7 @@ fn a_stream_with_a_magnetometer_calibrates_it() {
     let screen = calibrates(d, stream(&lines), &["--unit", "count", "--no-mag"]);
     // Nor is the field's coverage shown: it is not calibrated.
     assert!(!screen.contains("field  "), "{screen}");
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let cal = written(d);
     assert!(cal.get("magnetometer").is_none(), "{cal}");
     assert!(cal.get("gyroscope").is_some(), "{cal}");
 }
@@ -1054,18 +1062,9 @@ fn raw_lines_whose_magnetometer_starts_late_or_never() {
     let log = std::fs::read_to_string(d.join("x.log")).unwrap();
     let first = log.lines().find(|l| !l.starts_with('#')).unwrap();
     assert_eq!(first.split_whitespace().count(), 10, "{first}");
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let cal = written(d);
     let m = &cal["magnetometer"];
-    for k in 0..3 {
-        let b = m["offset"][k].as_f64().unwrap();
-        let s = m["std"]["offset"][k].as_f64().unwrap();
-        assert!(
-            (b - truth.model.offset[k]).abs() < 5.0 * s,
-            "b[{k}] {b} vs {} (1σ {s})",
-            truth.model.offset[k]
-        );
-    }
+    hard_iron_within_5_sigma(m, &truth);
     calibrates_again(d, "x.log", "x.json", &args);
     let o = common::accelcal(
         d,
@@ -1089,8 +1088,7 @@ fn raw_lines_whose_magnetometer_starts_late_or_never() {
         "{}",
         common::stderr(&o)
     );
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let cal = written(d);
     assert!(cal.get("magnetometer").is_none(), "{cal}");
     assert!(cal.get("gyroscope").is_some(), "{cal}");
 }
@@ -1123,8 +1121,7 @@ fn a_magnetometer_without_a_gyroscope_is_named_in_the_later_command() {
         stream(&lines),
         &[&columns[..], &["--mag-unit", "uT"]].concat(),
     );
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("x.json")).unwrap()).unwrap();
+    let cal = written(d);
     assert!(cal.get("gyroscope").is_none(), "{cal}");
     assert_eq!(cal["magnetometer"]["unit"], "uT", "{cal}");
     // Stopped early: the command to calibrate later names them; the JSON events say the
