@@ -117,3 +117,23 @@ pub fn add_pose_errors(
         }
     }
 }
+
+/// Units of the simulated logs in m/s² at g = 9.81 m/s².
+pub fn units() -> accelcal::calibration::Units {
+    accelcal::calibration::Units {
+        output_unit: "m/s^2".into(),
+        g_local: 9.81,
+    }
+}
+
+/// gauge9 fitted to `log` with the default detector, in [`units`] (the frame a simulated
+/// gyroscope's truth is given in).
+pub fn gauge9(log: &accelcal::io::log::Log) -> accelcal::Result<accelcal::detect::LogCalibration> {
+    accelcal::detect::calibrate_log(
+        log,
+        &accelcal::detect::DetectOptions::default(),
+        accelcal::coefficients::Model::Gauge9,
+        &accelcal::coefficients::Coefficients([0.0; accelcal::coefficients::COUNT]),
+        &units(),
+    )
+}

@@ -2,12 +2,13 @@
 //! disturbance, the only pose near an axis, a named model on few orientations, and the
 //! identifiability warning of a nearly perfect sensor.
 
+mod common;
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
 use accelcal::detect::{DetectOptions, Detector, calibrate_log, calibrate_log_auto};
 use accelcal::model::forward;
 use accelcal::simulate::noise_rng;
 use accelcal::simulate_log::{LogSpec, SimulatedLog, simulate_log, simulate_log_with};
-use accelcal::strategy::direct::Units;
+use common::{gauge9, units};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -22,27 +23,8 @@ fn truth() -> Coefficients {
     c
 }
 
-fn units() -> Units {
-    Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    }
-}
-
 fn zero() -> Coefficients {
     Coefficients([0.0; COUNT])
-}
-
-/// gauge9 fitted to `log` with the default detector.
-fn gauge9(log: &accelcal::io::log::Log) -> accelcal::detect::LogCalibration {
-    calibrate_log(
-        log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &zero(),
-        &units(),
-    )
-    .unwrap()
 }
 
 /// Asserts that every free coefficient of `model` is within `n` of its 1σ of the truth.
@@ -250,7 +232,7 @@ fn the_choice_of_k_keeps_the_only_minus_x_pose_that_the_cost_alone_would_drop() 
     let mut shown = 0;
     for seed in 0..12 {
         let (sim, _) = one_minus_x(seed);
-        let got = gauge9(&sim.log);
+        let got = gauge9(&sim.log).unwrap();
         let minus_x =
             |ivs: &[accelcal::detect::Interval]| ivs.iter().any(|iv| iv.mean.normalize().x < -0.95);
         // The new rule always keeps it.
@@ -348,7 +330,7 @@ fn a_perfect_sensor_has_no_not_identifiable_warning() {
         gyro_noise: None,
     };
     let sim = simulate_log(&Coefficients::ideal(9.81), &spec, &mut noise_rng(11, 0));
-    let got = gauge9(&sim.log);
+    let got = gauge9(&sim.log).unwrap();
     let cal = &got.outcome.calibration;
     assert!(
         cal.not_identifiable.is_empty(),

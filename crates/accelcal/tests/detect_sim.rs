@@ -2,14 +2,15 @@
 //! interval edges within ±0.2 s of the simulated ones, coefficient errors at the CRLB, and the
 //! bad-input cases of issue 7.
 
+mod common;
 use accelcal::coefficients::{COUNT, Coefficients, Model, NAMES};
-use accelcal::detect::{DetectOptions, calibrate_log};
+use accelcal::detect::DetectOptions;
 use accelcal::gauge::Information;
 use accelcal::io::log::Log;
 use accelcal::model::forward;
 use accelcal::simulate::noise_rng;
 use accelcal::simulate_log::{LogSpec, SimulatedLog, simulate_log};
-use accelcal::strategy::direct::Units;
+use common::{gauge9, units};
 use nalgebra::{DMatrix, Vector3};
 use rand::Rng;
 
@@ -39,23 +40,6 @@ fn simulate(seed: u64, gyro: bool) -> SimulatedLog {
     simulate_log(&truth(), &spec(seed, gyro), &mut noise_rng(seed, 0))
 }
 
-fn units() -> Units {
-    Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    }
-}
-
-fn calibrate(log: &Log) -> accelcal::Result<accelcal::detect::LogCalibration> {
-    calibrate_log(
-        log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &Coefficients([0.0; COUNT]),
-        &units(),
-    )
-}
-
 /// With a gyroscope every edge is within ±0.2 s of the simulated one (issue 7). Without one,
 /// the accelerometer cannot see a turn until the specific force has moved by a few standard
 /// errors, which for a turn that starts mostly about the vertical takes longer: measured worst
@@ -66,7 +50,7 @@ fn detected_edges_are_within_a_fifth_of_a_second_with_a_gyroscope() {
         let mut worst: f64 = 0.0;
         for seed in 0..4 {
             let sim = simulate(seed, gyro);
-            let got = calibrate(&sim.log).unwrap();
+            let got = gauge9(&sim.log).unwrap();
             assert_eq!(
                 got.intervals.len(),
                 sim.intervals.len(),
@@ -112,7 +96,7 @@ fn log_calibration_errors_are_within_1_2_crlb() {
     let mut per_coefficient = [0.0; COUNT];
     for seed in 0..runs {
         let sim = simulate(100 + seed, true);
-        let got = calibrate(&sim.log).unwrap();
+        let got = gauge9(&sim.log).unwrap();
         let bound = crlb(&sim, 5e-3, 100.0);
         let est = got.outcome.calibration.coefficients;
         for &k in free {
@@ -138,7 +122,7 @@ fn a_log_without_motion_is_an_error_with_the_counts_at_each_k() {
     let mut s = spec(7, false);
     s.static_s = vec![60.0];
     let sim = simulate_log(&truth(), &s, &mut noise_rng(7, 0));
-    let e = calibrate(&sim.log).unwrap_err().to_string();
+    let e = gauge9(&sim.log).unwrap_err().to_string();
     assert!(e.contains("too few distinct orientations"), "{e}");
     assert!(e.contains("k=2: 1") && e.contains("k=10: 1"), "{e}");
 }
@@ -148,7 +132,7 @@ fn a_log_shorter_than_a_window_is_an_error() {
     let mut s = spec(7, false);
     s.static_s = vec![0.5];
     let sim = simulate_log(&truth(), &s, &mut noise_rng(7, 0));
-    let e = calibrate(&sim.log).unwrap_err().to_string();
+    let e = gauge9(&sim.log).unwrap_err().to_string();
     assert!(e.contains("shorter than one detector window"), "{e}");
 }
 
@@ -163,7 +147,7 @@ fn a_time_gap_is_warned_about_and_splits_the_rest() {
     t.drain(mid..mid + 200);
     log.accel.drain(mid..mid + 200);
     log.lines.remove(mid..mid + 200);
-    let got = calibrate(log).unwrap();
+    let got = gauge9(log).unwrap();
     assert!(
         got.warnings
             .iter()
@@ -208,7 +192,7 @@ fn rests_with_an_axis_stuck_at_full_scale_are_dropped_with_a_warning() {
         .iter()
         .filter(|a| x_of(a) > clip + 0.2)
         .count();
-    let got = calibrate(&log).unwrap();
+    let got = gauge9(&log).unwrap();
     assert!(got.stuck.len() >= surely.max(1), "{:?}", got.warnings);
     assert!(
         got.warnings
@@ -252,7 +236,7 @@ mod never_at_rest {
                     &units(),
                 )
             } else {
-                calibrate(&log)
+                gauge9(&log)
             };
             match got {
                 Err(e @ accelcal::Error::Refused(_)) => {

@@ -5,8 +5,8 @@
 
 mod common;
 
-use accelcal::coefficients::{COUNT, Coefficients, Model};
-use accelcal::detect::{DetectOptions, Interval, calibrate_log, mean_and_se};
+use accelcal::coefficients::{Coefficients, Model};
+use accelcal::detect::{Interval, mean_and_se};
 use accelcal::gyro::model::{E_CELLS, NAMES};
 use accelcal::gyro::{
     BiasKind, DEG_PER_H, GyroModel, GyroOptions, GyroOutcome, calibrate_gyro, calibrate_gyro_after,
@@ -14,7 +14,6 @@ use accelcal::gyro::{
 use accelcal::model::Inverse;
 use accelcal::simulate::noise_rng;
 use accelcal::simulate_log::{GyroTruth, LogSpec, simulate_imu_log, simulate_imu_log_walking};
-use accelcal::strategy::direct::Units;
 use nalgebra::Vector3;
 use rand::Rng;
 use rayon::prelude::*;
@@ -76,13 +75,6 @@ fn true_intervals(sim: &accelcal::simulate_log::SimulatedLog) -> Vec<Interval> {
         .collect()
 }
 
-fn units() -> Units {
-    Units {
-        output_unit: "m/s^2".into(),
-        g_local: 9.81,
-    }
-}
-
 /// Detection, the accelerometer's gauge9 fit, then the gyroscope.
 fn run(
     seed: u64,
@@ -91,19 +83,6 @@ fn run(
     axis: Option<Vector3<f64>>,
 ) -> accelcal::Result<(GyroModel, GyroOutcome)> {
     run_walking(seed, rests, noise, axis, 0.0, &GyroOptions::default())
-}
-
-/// The accelerometer's log calibration in gauge9, the frame the gyroscope's truth is given in.
-fn accel_gauge9(
-    log: &accelcal::io::log::Log,
-) -> accelcal::Result<accelcal::detect::LogCalibration> {
-    calibrate_log(
-        log,
-        &DetectOptions::default(),
-        Model::Gauge9,
-        &Coefficients([0.0; COUNT]),
-        &units(),
-    )
 }
 
 /// As [`run`], with the bias a random walk of strength `walk` (rad/s/√s) and options `opts`.
@@ -126,7 +105,7 @@ fn run_walking(
         &spec(seed, rests, noise),
         &mut noise_rng(seed, 0),
     );
-    let acc = accel_gauge9(&sim.log)?;
+    let acc = common::gauge9(&sim.log)?;
     let out = calibrate_gyro_after(&sim.log, &acc, Model::Gauge9, opts)?;
     Ok((truth.model, out))
 }
@@ -367,7 +346,7 @@ fn posed_log(
     let mut rng = noise_rng(seed, 0);
     let mut sim = simulate_imu_log(&accel, &truth, &spec(seed, rests, (3e-3, 1e-3)), &mut rng);
     common::add_pose_errors(&mut sim, &accel, pose_error_g, 0.0, &mut rng);
-    let acc = accel_gauge9(&sim.log).unwrap();
+    let acc = common::gauge9(&sim.log).unwrap();
     (truth.model, acc, sim.log)
 }
 
